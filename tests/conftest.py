@@ -1,0 +1,33 @@
+import numpy as np
+import pytest
+import torch
+
+from uarrl.demonstrations import collect_demonstrations
+from uarrl.envs import PointGapDemonstrator, make
+from uarrl.policies import GaussianMLPPolicy, train_bc
+from uarrl.uncertainty import DistanceToData
+
+torch.set_num_threads(1)
+
+
+@pytest.fixture(scope="session")
+def demos():
+    return collect_demonstrations(make("point-gap", start_y_range=0.4), PointGapDemonstrator(), 30, seed=0)
+
+
+@pytest.fixture(scope="session")
+def base_policy(demos):
+    torch.manual_seed(0)
+    policy = GaussianMLPPolicy(2, 2)
+    train_bc(policy, demos["obs"], demos["actions"], steps=1500, progress=False)
+    return policy
+
+
+@pytest.fixture(scope="session")
+def distance(demos):
+    return DistanceToData(demos["obs"])
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(0)

@@ -1,0 +1,157 @@
+import numpy as np
+import pytest
+import torch
+
+from uarrl.agent import ResidualSAC, SACConfig
+
+OBS, ACT, B = 3, 2, 16
+
+
+def make_agent(critic_input="combined", **kw):
+    torch.manual_seed(0)
+    return ResidualSAC(OBS, ACT, SACConfig(hidden_sizes=(32, 32), critic_input=critic_input, device="cpu", **kw))
+
+
+def make_batch(terminated=0.0):
+    g = torch.Generator().manual_seed(1)
+    a_b = torch.rand(B, ACT, generator=g) * 2 - 1
+    a_r = torch.rand(B, ACT, generator=g) - 0.5
+    return {
+        "obs": torch.randn(B, OBS, generator=g),
+        "a_b": a_b,
+        "a_c": (a_b + a_r).clamp(-1, 1),
+        "reward": torch.rand(B, generator=g),
+        "next_obs": torch.randn(B, OBS, generator=g),
+        "next_a_b": torch.rand(B, ACT, generator=g) * 2 - 1,
+        "terminated": torch.full((B,), terminated),
+    }
+
+
+class FixedActor(torch.nn.Module):
+    """Stands in for pi_r so the actions each loss sees are known exactly."""
+
+    def __init__(self):
+        super().__init__()
+        self.a_r = torch.full((B, ACT), 0.7)  # large enough that a_b + a_r gets clipped
+        self.log_prob = torch.full((B,), -1.3)
+
+    def forward(self, obs, deterministic=False):
+        return self.a_r, self.log_prob
+
+
+def spy_on_critics(agent):
+    seen = []
+    original = agent.q_values
+
+    def q_values(critics, obs, action):
+        seen.append(("target" if critics is agent.target_critics else "online", action.detach().clone()))
+        return original(critics, obs, action)
+
+    agent.q_values = q_values
+    return seen
+
+
+@pytest.mark.parametrize("critic_input", ["combined", "residual"])
+def test_eqs_9_to_11_see_the_right_action(critic_input):
+    agent = make_agent(critic_input)
+    agent.actor = FixedActor()
+    batch = make_batch()
+    seen = spy_on_critics(agent)
+    agent.critic_loss(batch)
+    agent.actor_loss(batch)
+    (t_kind, t_act), (q_kind, q_act), (pi_kind, pi_act) = seen
+    assert (t_kind, q_kind, pi_kind) == ("target", "online", "online")
+    a_r = agent.actor.a_r
+    if critic_input == "combined":
+        torch.testing.assert_close(t_act, (a_r + batch["next_a_b"]).clamp(-1, 1))  # Eq. 9
+        torch.testing.assert_close(q_act, batch["a_c"])  # Eq. 10
+        torch.testing.assert_close(pi_act, (a_r + batch["a_b"]).clamp(-1, 1))  # Eq. 11
+        assert (t_act.abs() == 1).any()  # the clip was exercised
+    else:
+        torch.testing.assert_close(t_act, a_r)
+        torch.testing.assert_close(q_act, batch["a_c"] - batch["a_b"])
+        torch.testing.assert_close(pi_act, a_r)
+
+
+@pytest.mark.parametrize("terminated", [0.0, 1.0])
+@pytest.mark.parametrize("backup_entropy", [True, False])
+def test_eq9_target_and_eq10_loss_by_hand(terminated, backup_entropy):
+    agent = make_agent(backup_entropy=backup_entropy, gamma=0.9)
+    agent.actor = FixedActor()
+    batch = make_batch(terminated)
+    with torch.no_grad():
+        a_next = (agent.actor.a_r + batch["next_a_b"]).clamp(-1, 1)
+        x_next = torch.cat([batch["next_obs"], a_next], -1)
+        q_next = torch.minimum(agent.target_critics[0](x_next), agent.target_critics[1](x_next)).squeeze(-1)
+        if backup_entropy:
+            q_next = q_next - agent.alpha * agent.actor.log_prob
+        y = batch["reward"] + 0.9 * (1 - terminated) * q_next
+        x = torch.cat([batch["obs"], batch["a_c"]], -1)
+        expected = sum(((q(x).squeeze(-1) - y) ** 2).mean() for q in agent.critics)
+        loss = agent.critic_loss(batch)
+    torch.testing.assert_close(loss, expected)
+
+
+def test_residual_mean_starts_at_zero():
+    agent = make_agent()
+    a_r = agent.act(np.random.default_rng(0).normal(size=(5, OBS)), deterministic=True)
+    assert np.all(a_r == 0.0)
+    assert agent.act(np.zeros((5, OBS))).std() > 0.01  # but exploration is stochastic
+
+
+def test_actor_step_leaves_critics_and_burn_in_leaves_actor():
+    agent = make_agent()
+    batch = make_batch()
+    critic_before = [p.clone() for p in agent.critics.parameters()]
+    actor_before = [p.clone() for p in agent.actor.parameters()]
+    agent.update(batch, update_actor=False)  # burn-in: critic only
+    assert all(torch.equal(a, b) for a, b in zip(actor_before, agent.actor.parameters()))
+    assert not all(torch.equal(a, b) for a, b in zip(critic_before, agent.critics.parameters()))
+
+    agent.critic_opt.zero_grad(set_to_none=True)
+    agent.critics.requires_grad_(False)
+    loss, _ = agent.actor_loss(batch)
+    loss.backward()
+    assert all(p.grad is None for p in agent.critics.parameters())
+    agent.critics.requires_grad_(True)
+    info = agent.update(batch, update_actor=True)
+    assert {"critic_loss", "actor_loss", "alpha", "entropy"} <= info.keys()
+    assert not all(torch.equal(a, b) for a, b in zip(actor_before, agent.actor.parameters()))
+
+
+def test_target_networks_follow_by_polyak():
+    agent = make_agent(polyak=0.5)
+    before = [p.clone() for p in agent.target_critics.parameters()]
+    agent.update(make_batch(), update_actor=False)
+    for b, t, p in zip(before, agent.target_critics.parameters(), agent.critics.parameters()):
+        torch.testing.assert_close(t, 0.5 * b + 0.5 * p)
+
+
+def test_state_dict_round_trip():
+    agent = make_agent()
+    agent.update(make_batch())
+    other = make_agent()
+    other.load_state_dict(agent.state_dict())
+    obs = np.random.default_rng(0).normal(size=(4, OBS))
+    torch.manual_seed(5)
+    a = agent.act(obs)
+    torch.manual_seed(5)
+    np.testing.assert_array_equal(a, other.act(obs))
+    with pytest.raises(ValueError, match="obs_dim, act_dim"):
+        ResidualSAC(OBS + 1, ACT, SACConfig(hidden_sizes=(32, 32))).load_state_dict(agent.state_dict())
+
+
+def test_bad_input_raises_clear_errors():
+    with pytest.raises(ValueError, match="unknown critic_input 'partial'"):
+        SACConfig(critic_input="partial")
+    with pytest.raises(ValueError, match="utd_ratio"):
+        SACConfig(utd_ratio=0)
+    agent = make_agent()
+    with pytest.raises(ValueError, match=r"shape \(B, 3\)"):
+        agent.act(np.zeros((2, 4)))
+    with pytest.raises(ValueError, match="NaN"):
+        agent.act(np.full((1, OBS), np.nan))
+    batch = make_batch()
+    batch["reward"][0] = float("nan")
+    with pytest.raises(FloatingPointError, match="critic loss is nan"):
+        agent.update(batch)

@@ -1,0 +1,106 @@
+import numpy as np
+import pytest
+import torch
+
+from uarrl.agent import SACConfig
+from uarrl.algorithm import RunConfig, evaluate, run
+from uarrl.buffer import ReplayBuffer
+from uarrl.envs import make
+from uarrl.schedules import ExponentialDecay
+
+SAC = SACConfig(hidden_sizes=(32, 32), batch_size=32, learning_starts=100, device="cpu")
+
+
+def short_run(base_policy, distance, tmp_path=None, total=400, resume=True, sac=SAC, horizon=None, **cfg):
+    cfg = dict(dict(eval_every=200, eval_episodes=3, seed=7, progress=False, checkpoint_every=50), **cfg)
+    if tmp_path is not None:
+        cfg["checkpoint_path"] = str(tmp_path / "run.pt")
+    return run(make("point-gap", horizon=horizon), make("point-gap"), base_policy, distance,
+               ExponentialDecay(0.1, 200), sac, RunConfig(total_steps=total, **cfg), resume=resume)
+
+
+def test_records_are_tidy_and_cover_every_evaluation(base_policy, distance):
+    records = short_run(base_policy, distance)
+    assert [r["step"] for r in records] == [0, 200, 400]
+    for key in ("success_rate", "return_mean", "base_action_fraction", "tau", "critic_loss",
+                "actor_loss", "train_base_action_fraction"):
+        assert all(key in r for r in records)
+    assert records[0]["tau"] == pytest.approx(0.1)
+    assert records[2]["tau"] == pytest.approx(0.1 * np.exp(-2))
+    assert np.isfinite(records[2]["critic_loss"])
+    assert 0.0 <= records[2]["train_base_action_fraction"] <= 1.0
+
+
+def test_same_seed_gives_identical_records(base_policy, distance):
+    a = short_run(base_policy, distance)
+    b = short_run(base_policy, distance)
+    np.testing.assert_equal(a, b)
+    c = short_run(base_policy, distance, seed=8)
+    assert c != a
+
+
+def test_resumed_run_reproduces_the_uninterrupted_run(base_policy, distance, tmp_path):
+    full = short_run(base_policy, distance, total=600)
+    # "interrupt" after 300 steps (mid-episode), then resume from the checkpoint to 600
+    short_run(base_policy, distance, tmp_path, total=300)
+    state = torch.load(tmp_path / "run.pt", weights_only=False)
+    assert 0 < state["step"] <= 300  # written at an episode end before the interruption
+    resumed = short_run(base_policy, distance, tmp_path, total=600)
+    np.testing.assert_equal(resumed, full)  # NaN-aware: step 0 has no losses yet
+
+
+def test_resume_with_other_settings_fails_clearly(base_policy, distance, tmp_path):
+    short_run(base_policy, distance, tmp_path, total=300)
+    other = SACConfig(hidden_sizes=(32, 32), batch_size=32, learning_starts=100, device="cpu", gamma=0.5)
+    with pytest.raises(ValueError, match=r"other settings \(sac.gamma\)"):
+        short_run(base_policy, distance, tmp_path, total=600, sac=other)
+
+
+def test_corrupt_checkpoint_fails_clearly(base_policy, distance, tmp_path):
+    (tmp_path / "run.pt").write_bytes(b"not a checkpoint")
+    with pytest.raises(ValueError, match="corrupt"):
+        short_run(base_policy, distance, tmp_path)
+
+
+@pytest.fixture
+def stored(monkeypatch):
+    """Every (reward, terminated) the loop writes to the replay buffer."""
+    rows = []
+    original = ReplayBuffer.add
+
+    def spy(self, obs, a_c, a_b, reward, next_obs, next_a_b, terminated):
+        rows.append((reward, terminated))
+        original(self, obs, a_c, a_b, reward, next_obs, next_a_b, terminated)
+
+    monkeypatch.setattr(ReplayBuffer, "add", spy)
+    return rows
+
+
+def test_success_terminates(base_policy, distance, stored):
+    short_run(base_policy, distance, total=600)
+    rewards, terminated = np.array(stored).T
+    assert rewards.sum() > 0
+    assert np.all(terminated[rewards == 1.0] == 1)
+
+
+def test_time_out_truncates_and_bootstraps(base_policy, distance, stored):
+    # a 3-step horizon ends every episode by time-out: the goal is out of reach, the wall too
+    short_run(base_policy, distance, total=300, horizon=3)
+    rewards, terminated = np.array(stored).T
+    assert len(stored) == 300
+    assert not terminated.any()
+
+
+def test_dims_mismatch_between_base_and_env(base_policy, distance):
+    class Wrong:
+        obs_dim, act_dim = 3, 2
+
+    with pytest.raises(ValueError, match="base policy dims"):
+        run(make("point-gap"), make("point-gap"), Wrong(), distance, ExponentialDecay(0.1, 10),
+            SAC, RunConfig(total_steps=10, progress=False))
+
+
+def test_evaluate_base_alone_is_all_base_actions(base_policy):
+    result = evaluate(make("point-gap"), base_policy, episodes=5, seed=0)
+    assert result["base_action_fraction"] == 1.0
+    assert 0.0 <= result["success_rate"] <= 1.0

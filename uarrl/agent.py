@@ -1,0 +1,242 @@
+"""ResidualSAC: soft actor-critic whose actor outputs the residual a_r (Sec. IV-B).
+
+The actor pi_r(a_r | s) is a tanh Gaussian. The critic input is chosen by ``critic_input``:
+
+* ``"combined"`` (the paper): the critic scores the executed action ``a_c = clip(a_b + a_r)``,
+  Q(s, a_c) of Eq. 8, in the target (Eq. 9), the critic loss (Eq. 10) and the actor loss
+  (Eq. 11). The base action is thereby observable to the critic, which makes it work for
+  stochastic base policies and invariant to how a_c splits into a_b and a_r.
+* ``"residual"`` (original residual RL): the critic scores the residual alone, Q(s, a_r) of
+  Eq. 7; the stored residual is the one actually executed, ``a_c - a_b`` (zero where gated).
+
+Equation numbers follow the paper (1: pi = pi_b + pi_r ... 9: target, 10: J_Q, 11: J_pi).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from uarrl.utils import check_obs, resolve_device
+
+CRITIC_INPUTS = ("combined", "residual")
+
+
+@dataclass
+class SACConfig:
+    """Every hyperparameter of the residual learner.
+
+    Defaults are the paper's Appendix C for Robosuite (networks (256, 256), actor and critic
+    learning rates 1e-4) and, where the paper is silent, the authors' released code
+    (LayerNorm, gamma 0.99, Polyak 0.005, initial temperature 0.01, target entropy
+    -|A|/2, zero-initialised residual mean). Their code also used 8 critic and 2 actor updates
+    per env step and a 10k-step critic-only burn-in; here those are opt-in (``utd_ratio=8,
+    actor_every=4, critic_burn_in=10_000``) because they multiply the cost per step.
+    """
+
+    hidden_sizes: tuple[int, ...] = (256, 256)
+    actor_lr: float = 1e-4
+    critic_lr: float = 1e-4
+    temperature_lr: float = 1e-4
+    gamma: float = 0.99
+    polyak: float = 0.005  # target-network step (SAC's "tau"; tau here is the threshold)
+    batch_size: int = 256
+    init_temperature: float = 0.01
+    target_entropy: float | None = None  # None: -act_dim / 2
+    layer_norm: bool = True
+    num_critics: int = 2
+    critic_input: str = "combined"
+    backup_entropy: bool = True  # keep the -alpha log pi term of Eq. 9 (the authors drop it)
+    log_std_bounds: tuple[float, float] = (-5.0, 2.0)
+    utd_ratio: int = 1  # critic updates per environment step
+    actor_every: int = 1  # one actor + temperature update per this many critic updates
+    learning_starts: int = 1000  # environment steps before the first update
+    critic_burn_in: int = 0  # first steps: execute a_b only and update only the critic
+    buffer_size: int = 1_000_000
+    device: str = "auto"
+
+    def __post_init__(self):
+        if self.critic_input not in CRITIC_INPUTS:
+            raise ValueError(
+                f"unknown critic_input {self.critic_input!r}; choose one of {CRITIC_INPUTS}"
+            )
+        for name in ("utd_ratio", "actor_every", "batch_size", "num_critics", "buffer_size"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"SACConfig.{name} must be >= 1, got {getattr(self, name)}")
+        self.hidden_sizes = tuple(self.hidden_sizes)
+        self.log_std_bounds = tuple(self.log_std_bounds)
+
+
+def mlp(in_dim: int, hidden: tuple[int, ...], layer_norm: bool, out_dim: int | None = None) -> nn.Sequential:
+    """Linear-(LayerNorm)-ReLU blocks, then a linear output layer if ``out_dim`` is given."""
+    layers, d = [], in_dim
+    for h in hidden:
+        layers += [nn.Linear(d, h)] + ([nn.LayerNorm(h)] if layer_norm else []) + [nn.ReLU()]
+        d = h
+    if out_dim is not None:
+        layers.append(nn.Linear(d, out_dim))
+    return nn.Sequential(*layers)
+
+
+class ResidualActor(nn.Module):
+    """Tanh-Gaussian pi_r(a_r | s). The mean head starts at zero, so a_r starts at 0 in mean."""
+
+    def __init__(self, obs_dim: int, act_dim: int, cfg: SACConfig):
+        super().__init__()
+        self.trunk = mlp(obs_dim, cfg.hidden_sizes, cfg.layer_norm)
+        self.mean = nn.Linear(cfg.hidden_sizes[-1], act_dim)
+        self.log_std = nn.Linear(cfg.hidden_sizes[-1], act_dim)
+        nn.init.zeros_(self.mean.weight)
+        nn.init.zeros_(self.mean.bias)
+        self.log_std_min, self.log_std_max = cfg.log_std_bounds
+
+    def forward(self, obs: torch.Tensor, deterministic: bool = False):
+        """Return ``(a_r, log pi_r(a_r | s))``; with ``deterministic`` a_r = tanh(mean)."""
+        h = self.trunk(obs)
+        mean = self.mean(h)
+        if deterministic:
+            return torch.tanh(mean), None
+        log_std = self.log_std(h).clamp(self.log_std_min, self.log_std_max)
+        std = log_std.exp()
+        u = mean + std * torch.randn_like(mean)
+        a_r = torch.tanh(u)
+        # Gaussian log-density of u, minus log|d tanh(u)/du| = 2 (log 2 - u - softplus(-2u)).
+        log_prob = (-0.5 * ((u - mean) / std) ** 2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
+        log_prob = log_prob - (2 * (math.log(2) - u - F.softplus(-2 * u))).sum(-1)
+        return a_r, log_prob
+
+
+class ResidualSAC:
+    def __init__(self, obs_dim: int, act_dim: int, config: SACConfig | None = None):
+        self.cfg = cfg = config or SACConfig()
+        self.obs_dim, self.act_dim = obs_dim, act_dim
+        self.device = resolve_device(cfg.device)
+        self.actor = ResidualActor(obs_dim, act_dim, cfg).to(self.device)
+        self.critics = nn.ModuleList(
+            mlp(obs_dim + act_dim, cfg.hidden_sizes, cfg.layer_norm, out_dim=1) for _ in range(cfg.num_critics)
+        ).to(self.device)
+        self.target_critics = copy.deepcopy(self.critics).requires_grad_(False)
+        self.log_alpha = torch.tensor(math.log(cfg.init_temperature), device=self.device, requires_grad=True)
+        self.target_entropy = -act_dim / 2 if cfg.target_entropy is None else cfg.target_entropy
+        fused = {"fused": True}  # fused Adam: one kernel per step, faster on CPU and GPU
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=cfg.actor_lr, **fused)
+        self.critic_opt = torch.optim.Adam(self.critics.parameters(), lr=cfg.critic_lr, **fused)
+        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=cfg.temperature_lr, **fused)
+        self.num_updates = 0
+
+    @property
+    def alpha(self) -> torch.Tensor:
+        return self.log_alpha.exp()
+
+    @torch.no_grad()
+    def act(self, obs: np.ndarray, deterministic: bool = False) -> np.ndarray:
+        """Sample residual actions a_r ~ pi_r(. | s) for a batch ``(B, obs_dim)``."""
+        obs = check_obs(obs, self.obs_dim, "ResidualSAC.act")
+        a_r, _ = self.actor(torch.as_tensor(obs, device=self.device), deterministic)
+        return a_r.cpu().numpy()
+
+    def critic_action(self, a_r: torch.Tensor, a_b: torch.Tensor) -> torch.Tensor:
+        """The action the critic scores for a residual a_r proposed on top of a_b."""
+        if self.cfg.critic_input == "combined":
+            return (a_r + a_b).clamp(-1.0, 1.0)  # Eq. 8: Q(s, a_c), a_c = clip(a_b + a_r)
+        return a_r  # Eq. 7: Q(s, a_r)
+
+    def q_values(self, critics: nn.ModuleList, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """``(num_critics, B)`` values of Q_i(s, action)."""
+        x = torch.cat([obs, action], dim=-1)
+        return torch.stack([q(x).squeeze(-1) for q in critics])
+
+    def critic_loss(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+        with torch.no_grad():
+            a_r_next, log_prob_next = self.actor(batch["next_obs"])  # a'_r ~ pi_r(. | s')
+            q_next = self.q_values(
+                self.target_critics, batch["next_obs"], self.critic_action(a_r_next, batch["next_a_b"])
+            ).min(dim=0).values
+            if self.cfg.backup_entropy:
+                q_next = q_next - self.alpha * log_prob_next
+            # Eq. 9: y = r + gamma (1 - d) [min_i Q'_i(s', a'_r + a'_b) - alpha log pi_r(a'_r | s')]
+            y = batch["reward"] + self.cfg.gamma * (1.0 - batch["terminated"]) * q_next
+        if self.cfg.critic_input == "combined":
+            taken = batch["a_c"]  # Eq. 10: Q_i(s, a_c) with the stored combined action
+        else:
+            taken = batch["a_c"] - batch["a_b"]  # the residual actually executed
+        q = self.q_values(self.critics, batch["obs"], taken)
+        return ((q - y) ** 2).mean(dim=1).sum()  # sum over critics i of J_Q(phi_i)
+
+    def actor_loss(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
+        a_r, log_prob = self.actor(batch["obs"])  # a_r ~ pi_r(. | s)
+        q = self.q_values(self.critics, batch["obs"], self.critic_action(a_r, batch["a_b"])).min(dim=0).values
+        # Eq. 11 (as a loss to minimise): alpha log pi_r(a_r | s) - Q(s, a_r + a_b)
+        return (self.alpha.detach() * log_prob - q).mean(), log_prob.detach()
+
+    def update(self, batch: dict[str, torch.Tensor], update_actor: bool = True) -> dict[str, float]:
+        """One critic step (Eq. 10), optionally one actor (Eq. 11) and temperature step, then Polyak."""
+        critic_loss = self.critic_loss(batch)
+        self._check_finite("critic", critic_loss)
+        self.critic_opt.zero_grad(set_to_none=True)
+        critic_loss.backward()
+        self.critic_opt.step()
+        info = {"critic_loss": critic_loss.item()}
+
+        if update_actor:
+            self.critics.requires_grad_(False)  # the actor step must not move the critics
+            actor_loss, log_prob = self.actor_loss(batch)
+            self._check_finite("actor", actor_loss)
+            self.actor_opt.zero_grad(set_to_none=True)
+            actor_loss.backward()
+            self.actor_opt.step()
+            self.critics.requires_grad_(True)
+            alpha_loss = -(self.log_alpha * (log_prob + self.target_entropy)).mean()
+            self.alpha_opt.zero_grad(set_to_none=True)
+            alpha_loss.backward()
+            self.alpha_opt.step()
+            info.update(actor_loss=actor_loss.item(), alpha=self.alpha.item(), entropy=-log_prob.mean().item())
+
+        with torch.no_grad():  # target networks: phi' <- (1 - polyak) phi' + polyak phi
+            for p_targ, p in zip(self.target_critics.parameters(), self.critics.parameters()):
+                p_targ.lerp_(p, self.cfg.polyak)
+        self.num_updates += 1
+        return info
+
+    def _check_finite(self, name: str, loss: torch.Tensor) -> None:
+        if not torch.isfinite(loss):
+            raise FloatingPointError(
+                f"ResidualSAC: {name} loss is {loss.item()} at update {self.num_updates}; "
+                "look for NaN/inf in rewards or observations, or lower the learning rates"
+            )
+
+    def state_dict(self) -> dict:
+        return {
+            "config": asdict(self.cfg),
+            "dims": (self.obs_dim, self.act_dim),
+            "actor": self.actor.state_dict(),
+            "critics": self.critics.state_dict(),
+            "target_critics": self.target_critics.state_dict(),
+            "log_alpha": self.log_alpha.detach().cpu(),
+            "actor_opt": self.actor_opt.state_dict(),
+            "critic_opt": self.critic_opt.state_dict(),
+            "alpha_opt": self.alpha_opt.state_dict(),
+            "num_updates": self.num_updates,
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        if tuple(state["dims"]) != (self.obs_dim, self.act_dim):
+            raise ValueError(
+                f"ResidualSAC: checkpoint has (obs_dim, act_dim) = {tuple(state['dims'])}, "
+                f"this agent {(self.obs_dim, self.act_dim)}"
+            )
+        self.actor.load_state_dict(state["actor"])
+        self.critics.load_state_dict(state["critics"])
+        self.target_critics.load_state_dict(state["target_critics"])
+        with torch.no_grad():
+            self.log_alpha.copy_(state["log_alpha"])
+        self.actor_opt.load_state_dict(state["actor_opt"])
+        self.critic_opt.load_state_dict(state["critic_opt"])
+        self.alpha_opt.load_state_dict(state["alpha_opt"])
+        self.num_updates = state["num_updates"]

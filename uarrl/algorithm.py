@@ -1,0 +1,249 @@
+"""Algorithm 1 (uncertainty-aware residual RL) as one loop: :func:`run`.
+
+Each environment step samples a_r ~ pi_r(s) and a_b ~ pi_b(s), computes tau (Eq. 6) and the
+base policy's uncertainty U(s) (Eq. 3 or 4), executes a_b where U(s) < tau and a_b + a_r
+otherwise (Eq. 5), stores the transition and updates the residual SAC agent (Eqs. 9-11).
+Every ``eval_every`` steps it evaluates over ``eval_episodes`` episodes with the residual at
+its mean and the same gating, and appends one tidy record.
+
+Success terminates an episode (no bootstrap); the horizon truncates it (bootstrap from s').
+A run checkpoints at episode ends (networks, optimisers, buffer, RNG states, step) and a
+resumed run reproduces the uninterrupted run's numbers exactly: every episode's reset is
+seeded from (seed, episode index), and the checkpoint is written before the next reset.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import random
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm.auto import tqdm
+
+from uarrl.agent import ResidualSAC, SACConfig
+from uarrl.buffer import ReplayBuffer
+from uarrl.gating import gate
+from uarrl.io import atomic_torch_save, load_checkpoint
+from uarrl.utils import seed_everything
+
+
+@dataclass
+class RunConfig:
+    """How long to run, how to evaluate, where to checkpoint."""
+
+    total_steps: int = 100_000
+    eval_every: int = 10_000
+    eval_episodes: int = 20
+    seed: int = 0
+    checkpoint_path: str | None = None
+    checkpoint_every: int = 10_000  # checkpoint at the first episode end after each multiple
+    progress: bool = True
+    progress_mininterval: float = 5.0  # seconds between bar refreshes (one papermill output each)
+
+    def __post_init__(self):
+        for name in ("total_steps", "eval_every", "eval_episodes", "checkpoint_every"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"RunConfig.{name} must be >= 1, got {getattr(self, name)}")
+
+
+@dataclass
+class _Stats:
+    """Training-side numbers accumulated between two evaluation records."""
+
+    steps: int = 0
+    base_steps: int = 0
+    episodes: int = 0
+    losses: dict[str, list[float]] = field(default_factory=dict)
+
+    def add_losses(self, info: dict[str, float]) -> None:
+        for k, v in info.items():
+            self.losses.setdefault(k, []).append(v)
+
+    def summary(self) -> dict[str, float]:
+        out = {"train_base_action_fraction": self.base_steps / self.steps if self.steps else math.nan}
+        for k in ("critic_loss", "actor_loss", "alpha", "entropy"):
+            out[k] = float(np.mean(self.losses[k])) if self.losses.get(k) else math.nan
+        return out
+
+
+def episode_seed(seed: int, stream: int, index: int) -> int:
+    """A reset seed for episode ``index`` of ``stream`` (0 training, 1 evaluation)."""
+    return int(np.random.SeedSequence([seed, stream, index]).generate_state(1)[0])
+
+
+def start_episode(env, base, metric, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Reset env, base policy and (stateful) uncertainty metric; return s_0 and a_b ~ pi_b(s_0)."""
+    obs, _ = env.reset(seed=seed)
+    base.reset()
+    if metric is not None:
+        metric.reset()
+    return obs, base.act(obs[None])[0]
+
+
+def uncertainty(metric, obs: np.ndarray) -> np.ndarray:
+    """U(s) for one observation; without a metric every state counts as uncertain (plain RPL)."""
+    return np.full(1, np.inf) if metric is None else metric(obs[None])
+
+
+def evaluate(env, base, metric=None, agent: ResidualSAC | None = None, tau: float = 0.0,
+             episodes: int = 20, seed: int = 0) -> dict[str, float]:
+    """Success rate, mean return and fraction of base actions over seeded episodes.
+
+    The residual acts at its mean (``deterministic``) under the same gate as in training.
+    ``agent=None`` evaluates the base policy alone.
+    """
+    successes, returns, base_steps, steps = [], [], 0, 0
+    for ep in range(episodes):
+        obs, a_b = start_episode(env, base, metric, episode_seed(seed, 1, ep))
+        done, success, ret = False, False, 0.0
+        while not done:
+            if agent is None:
+                a_c, used = a_b[None], np.zeros(1, bool)
+            else:
+                a_r = agent.act(obs[None], deterministic=True)
+                a_c, used = gate(a_b[None], a_r, uncertainty(metric, obs), tau)
+            obs, reward, terminated, truncated, info = env.step(a_c[0])
+            success |= bool(info.get("success", False))
+            ret += reward
+            base_steps += int(not used[0])
+            steps += 1
+            done = terminated or truncated
+            if not done:
+                a_b = base.act(obs[None])[0]
+        successes.append(success)
+        returns.append(ret)
+    return {
+        "success_rate": float(np.mean(successes)),
+        "return_mean": float(np.mean(returns)),
+        "base_action_fraction": base_steps / steps,
+    }
+
+
+def run(env, eval_env, base, metric, schedule, sac: SACConfig | None = None,
+        cfg: RunConfig | None = None, resume: bool = True) -> list[dict]:
+    """Algorithm 1. Returns one record per evaluation (also at step 0 and at the end).
+
+    ``metric`` is an uncertainty metric (``metric(obs) -> U``) or ``None`` for residual RL
+    without gating; ``schedule(step) -> tau``. With ``cfg.checkpoint_path`` set and
+    ``resume=True``, an existing checkpoint there is continued (a larger ``total_steps`` is
+    allowed; every other setting must match).
+    """
+    sac, cfg = sac or SACConfig(), cfg or RunConfig()
+    obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
+    if (base.obs_dim, base.act_dim) != (obs_dim, act_dim):
+        raise ValueError(
+            f"base policy dims (obs {base.obs_dim}, act {base.act_dim}) do not match the "
+            f"environment's (obs {obs_dim}, act {act_dim})"
+        )
+    seed_everything(cfg.seed)
+    agent = ResidualSAC(obs_dim, act_dim, sac)
+    buffer = ReplayBuffer(obs_dim, act_dim, sac.buffer_size, seed=cfg.seed)
+    eval_base, eval_metric = copy.deepcopy(base), copy.deepcopy(metric)  # own recurrent state
+    fingerprint = _fingerprint(sac, cfg, schedule, metric)
+    step, episode, records, stats = 0, 0, [], _Stats()
+    ckpt = Path(cfg.checkpoint_path) if cfg.checkpoint_path else None
+    if ckpt is not None and resume and ckpt.exists():
+        step, episode, records, stats = _load(ckpt, fingerprint, agent, buffer)
+    next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
+
+    def record(at_step: int) -> None:
+        tau = schedule(at_step)
+        result = evaluate(eval_env, eval_base, eval_metric, agent, tau, cfg.eval_episodes, cfg.seed)
+        records.append({"step": at_step, **result, "tau": tau, "episodes": episode, **stats.summary()})
+        bar.set_postfix(success=result["success_rate"], tau=f"{tau:.3g}", refresh=False)
+
+    bar = tqdm(total=cfg.total_steps, initial=step, desc="residual RL", disable=not cfg.progress,
+               mininterval=cfg.progress_mininterval)
+    s, a_b = start_episode(env, base, metric, episode_seed(cfg.seed, 0, episode))  # a_b ~ pi_b(s_0)
+    while step < cfg.total_steps:
+        if step % cfg.eval_every == 0:
+            record(step)
+            stats = _Stats()
+        a_r = agent.act(s[None])  # a_r ~ pi_r(s_t)
+        tau = schedule(step)  # Eq. 6
+        burn_in = step < sac.critic_burn_in
+        if burn_in:  # critic-only burn-in: execute the base action
+            a_c, used = a_b[None], np.zeros(1, bool)
+        else:
+            u = uncertainty(metric, s)  # Eq. 3 or Eq. 4
+            a_c, used = gate(a_b[None], a_r, u, tau)  # Eq. 5
+        s_next, r, terminated, truncated, info = env.step(a_c[0])
+        a_b_next = base.act(s_next[None])[0]  # a'_b ~ pi_b(s_t+1), executed next if not done
+        # Success terminates (no bootstrap); a time-out only truncates, so terminated stays 0.
+        buffer.add(s, a_c[0], a_b, r, s_next, a_b_next, terminated)
+        step += 1
+        stats.steps += 1
+        stats.base_steps += int(not used[0])
+
+        if step >= sac.learning_starts and len(buffer) >= sac.batch_size:
+            for _ in range(sac.utd_ratio):  # Eqs. 9-11
+                update_actor = not burn_in and agent.num_updates % sac.actor_every == 0
+                stats.add_losses(agent.update(buffer.sample(sac.batch_size, agent.device), update_actor))
+
+        if terminated or truncated:
+            episode += 1
+            stats.episodes += 1
+            if ckpt is not None and step >= next_checkpoint:
+                _save(ckpt, fingerprint, step, episode, records, stats, agent, buffer)
+                next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
+            s, a_b = start_episode(env, base, metric, episode_seed(cfg.seed, 0, episode))
+        else:
+            s, a_b = s_next, a_b_next
+        bar.update()
+    if not records or records[-1]["step"] != step:
+        record(step)
+    bar.close()
+    return records
+
+
+def _fingerprint(sac: SACConfig, cfg: RunConfig, schedule, metric) -> dict:
+    """Settings a resumed run must share with the run that wrote the checkpoint."""
+    run_cfg = {k: v for k, v in asdict(cfg).items()
+               if k not in ("total_steps", "checkpoint_path", "progress", "progress_mininterval")}
+    return {"sac": asdict(sac), "run": run_cfg, "schedule": repr(schedule),
+            "metric": type(metric).__name__}
+
+
+def _save(path: Path, fingerprint, step, episode, records, stats, agent, buffer) -> None:
+    atomic_torch_save({
+        "kind": "ResidualRun",
+        "fingerprint": fingerprint,
+        "step": step,
+        "episode": episode,
+        "records": records,
+        "stats": asdict(stats),
+        "agent": agent.state_dict(),
+        "buffer": buffer.state_dict(),
+        "rng": {"torch": torch.get_rng_state(), "numpy": np.random.get_state(),
+                "python": random.getstate(),
+                "cuda": torch.cuda.get_rng_state_all() if torch.cuda.is_available() else None},
+    }, path)
+
+
+def _load(path: Path, fingerprint, agent, buffer):
+    state = load_checkpoint(path, expected_kind="ResidualRun")
+    saved, now = _flatten(state["fingerprint"]), _flatten(fingerprint)
+    diff = sorted(k for k in saved.keys() | now.keys() if saved.get(k) != now.get(k))
+    if diff:
+        raise ValueError(f"checkpoint {path} was written with other settings ({', '.join(diff)}); "
+                         "use a new checkpoint_path or resume=False")
+    agent.load_state_dict(state["agent"])
+    buffer.load_state_dict(state["buffer"])
+    rng = state["rng"]
+    torch.set_rng_state(rng["torch"])
+    np.random.set_state(rng["numpy"])
+    random.setstate(rng["python"])
+    if rng["cuda"] is not None and torch.cuda.is_available():
+        torch.cuda.set_rng_state_all(rng["cuda"])
+    return state["step"], state["episode"], state["records"], _Stats(**state["stats"])
+
+
+def _flatten(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        out.update(_flatten(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v})
+    return out

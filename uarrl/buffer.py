@@ -1,0 +1,74 @@
+"""Replay buffer of Algorithm 1: ``(s, a_c, a_b, r, s', a'_b, terminated)``.
+
+``a_c`` is the executed (combined) action, ``a_b`` the base action sampled at ``s``. The next
+base action ``a'_b`` enters the bootstrap target ``Q(s', a'_r + a'_b)`` (Eq. 9). It is the
+base policy's own sample at ``s'`` drawn on the step after ``s`` during collection, i.e. the
+base action that is then executed (or gated) at ``s'``. That sample carries the right
+recurrent context for an RNN base policy (its hidden state after seeing ``s'`` in this
+episode), which a sample drawn later from a replayed ``s'`` alone could not have. At a
+time-out it is one extra sample at the final ``s'`` before the episode resets. After a success
+``terminated`` is 1 and the target ignores ``a'_b``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+FIELDS = ("obs", "a_c", "a_b", "reward", "next_obs", "next_a_b", "terminated")
+
+
+class ReplayBuffer:
+    def __init__(self, obs_dim: int, act_dim: int, capacity: int, seed: int = 0):
+        if capacity <= 0:
+            raise ValueError(f"ReplayBuffer: capacity must be > 0, got {capacity}")
+        self.obs_dim, self.act_dim, self.capacity = obs_dim, act_dim, int(capacity)
+        shapes = {"obs": obs_dim, "a_c": act_dim, "a_b": act_dim, "next_obs": obs_dim,
+                  "next_a_b": act_dim, "reward": None, "terminated": None}
+        self.data = {k: np.zeros((self.capacity,) + ((n,) if n else ()), np.float32)
+                     for k, n in shapes.items()}
+        self.ptr = 0
+        self.size = 0
+        self.rng = np.random.default_rng(seed)
+
+    def __len__(self) -> int:
+        return self.size
+
+    def add(self, obs, a_c, a_b, reward, next_obs, next_a_b, terminated) -> None:
+        row = dict(obs=obs, a_c=a_c, a_b=a_b, reward=reward, next_obs=next_obs,
+                   next_a_b=next_a_b, terminated=float(terminated))
+        for key, value in row.items():
+            value = np.asarray(value, dtype=np.float32)
+            expected = self.data[key].shape[1:]
+            if value.shape != expected:
+                raise ValueError(f"ReplayBuffer.add: {key} has shape {value.shape}, expected {expected}")
+            if not np.isfinite(value).all():
+                raise ValueError(f"ReplayBuffer.add: {key} contains NaN or inf")
+            self.data[key][self.ptr] = value
+        self.ptr = (self.ptr + 1) % self.capacity
+        self.size = min(self.size + 1, self.capacity)
+
+    def sample(self, batch_size: int, device: torch.device | str = "cpu") -> dict[str, torch.Tensor]:
+        if self.size == 0:
+            raise ValueError("ReplayBuffer.sample: the buffer is empty")
+        idx = self.rng.integers(0, self.size, size=batch_size)
+        return {k: torch.as_tensor(v[idx], device=device) for k, v in self.data.items()}
+
+    def state_dict(self) -> dict:
+        return {
+            "data": {k: v[: self.size].copy() for k, v in self.data.items()},
+            "ptr": self.ptr,
+            "capacity": self.capacity,
+            "rng": self.rng.bit_generator.state,
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        if state["capacity"] != self.capacity:
+            raise ValueError(f"ReplayBuffer: saved capacity {state['capacity']} != {self.capacity}")
+        for k, v in state["data"].items():
+            if v.shape[1:] != self.data[k].shape[1:]:
+                raise ValueError(f"ReplayBuffer: saved {k} has shape {v.shape[1:]}, expected {self.data[k].shape[1:]}")
+            self.data[k][: len(v)] = v
+        self.size = len(state["data"]["obs"])
+        self.ptr = state["ptr"]
+        self.rng.bit_generator.state = state["rng"]

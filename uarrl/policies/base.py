@@ -1,0 +1,85 @@
+"""The interface every base policy pi_b shares, and its checkpoint format.
+
+A base policy is a torch module that acts on batches of raw observations ``(B, obs_dim)``
+with a stochastic sample ``a_b ~ pi_b(. | s)`` in [-1, 1]^act_dim, keeps its observation
+normaliser as buffers (saved with it), and may be recurrent (``reset`` starts an episode).
+It trains by minimising ``loss(obs, actions)`` (see :mod:`uarrl.policies.bc`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+from uarrl.io import atomic_torch_save, load_checkpoint
+from uarrl.utils import check_obs
+
+
+class BasePolicy(nn.Module):
+    def __init__(self, obs_dim: int, act_dim: int):
+        super().__init__()
+        self.obs_dim, self.act_dim = obs_dim, act_dim
+        self.register_buffer("obs_mean", torch.zeros(obs_dim))
+        self.register_buffer("obs_std", torch.ones(obs_dim))
+
+    def init_kwargs(self) -> dict:
+        """Constructor arguments, so :func:`load_policy` can rebuild the module."""
+        raise NotImplementedError
+
+    def set_normalizer(self, obs: np.ndarray) -> None:
+        obs = torch.as_tensor(obs, dtype=torch.float32)
+        self.obs_mean.copy_(obs.mean(0))
+        self.obs_std.copy_(obs.std(0).clamp_min(1e-6))
+
+    def normalize(self, obs: torch.Tensor) -> torch.Tensor:
+        return (obs - self.obs_mean) / self.obs_std
+
+    def reset(self) -> None:
+        """Start a new episode (recurrent policies clear their state)."""
+
+    def loss(self, obs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+        raise NotImplementedError
+
+    def sample(self, obs: torch.Tensor) -> torch.Tensor:
+        """``a_b ~ pi_b(. | s)`` for a tensor of raw observations on the policy's device."""
+        raise NotImplementedError
+
+    @torch.no_grad()
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        obs = check_obs(obs, self.obs_dim, type(self).__name__)
+        device = self.obs_mean.device
+        return self.sample(torch.as_tensor(obs, device=device)).clamp(-1, 1).cpu().numpy()
+
+    def save(self, path: str | Path, **metadata) -> None:
+        """Write the policy with its metadata (task, dataset hash, training config, ...)."""
+        atomic_torch_save(
+            {
+                "kind": "BasePolicy",
+                "class": type(self).__name__,
+                "init_kwargs": self.init_kwargs(),
+                "state_dict": self.state_dict(),
+                "metadata": dict(metadata, obs_dim=self.obs_dim, act_dim=self.act_dim),
+            },
+            path,
+        )
+
+
+def load_policy(path: str | Path, obs_dim: int | None = None, act_dim: int | None = None,
+                task: str | None = None) -> BasePolicy:
+    """Load a saved base policy; a checkpoint for another task or other dims fails clearly."""
+    from uarrl.policies import POLICY_CLASSES
+
+    state = load_checkpoint(path, expected_kind="BasePolicy")
+    meta = state["metadata"]
+    for name, want in (("obs_dim", obs_dim), ("act_dim", act_dim), ("task", task)):
+        if want is not None and meta.get(name) != want:
+            raise ValueError(f"base policy {path} has {name}={meta.get(name)!r}, expected {want!r}")
+    if state["class"] not in POLICY_CLASSES:
+        raise ValueError(f"base policy {path} is a {state['class']!r}; known: {sorted(POLICY_CLASSES)}")
+    policy = POLICY_CLASSES[state["class"]](**state["init_kwargs"])
+    policy.load_state_dict(state["state_dict"])
+    policy.metadata = meta
+    return policy.eval()

@@ -1,0 +1,32 @@
+"""Small shared helpers: device choice, seeding and input checks."""
+
+from __future__ import annotations
+
+import random
+
+import numpy as np
+import torch
+
+
+def resolve_device(device: str | torch.device = "auto") -> torch.device:
+    """``"auto"`` picks CUDA when available, else CPU; anything else is passed to torch."""
+    if str(device) == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device(device)
+
+
+def seed_everything(seed: int) -> None:
+    """Seed Python, NumPy and torch (CPU and CUDA) global generators."""
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+
+
+def check_obs(obs: np.ndarray, obs_dim: int, who: str) -> np.ndarray:
+    """Return ``obs`` as float32 ``(B, obs_dim)``; raise one clear error on bad shape or NaN."""
+    obs = np.asarray(obs, dtype=np.float32)
+    if obs.ndim != 2 or obs.shape[1] != obs_dim:
+        raise ValueError(f"{who}: expected observations of shape (B, {obs_dim}), got {obs.shape}")
+    if not np.isfinite(obs).all():
+        raise ValueError(f"{who}: observation contains NaN or inf")
+    return obs
