@@ -2,8 +2,7 @@ import numpy as np
 import pytest
 import torch
 
-from uarrl.demonstrations import collect_demonstrations
-from uarrl.envs import PointGapDemonstrator, make
+from uarrl.envs import make_demonstrations
 from uarrl.policies import GaussianMLPPolicy, train_bc
 from uarrl.uncertainty import DistanceToData
 
@@ -12,7 +11,7 @@ torch.set_num_threads(1)
 
 @pytest.fixture(scope="session")
 def demos():
-    return collect_demonstrations(make("point-gap", start_y_range=0.4), PointGapDemonstrator(), 30, seed=0)
+    return make_demonstrations(30, seed=0)
 
 
 @pytest.fixture(scope="session")

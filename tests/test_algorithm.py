@@ -15,8 +15,9 @@ def short_run(base_policy, distance, tmp_path=None, total=400, resume=True, sac=
     cfg = dict(dict(eval_every=200, eval_episodes=3, seed=7, progress=False, checkpoint_every=50), **cfg)
     if tmp_path is not None:
         cfg["checkpoint_path"] = str(tmp_path / "run.pt")
-    return run(make("point-gap", horizon=horizon), make("point-gap"), base_policy, distance,
-               ExponentialDecay(0.1, 200), sac, RunConfig(total_steps=total, **cfg), resume=resume)
+    records, _ = run(make("point-gap", horizon=horizon), make("point-gap"), base_policy, distance,
+                     ExponentialDecay(0.1, 200), sac, RunConfig(total_steps=total, **cfg), resume=resume)
+    return records
 
 
 def test_records_are_tidy_and_cover_every_evaluation(base_policy, distance):

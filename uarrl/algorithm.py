@@ -89,6 +89,16 @@ def uncertainty(metric, obs: np.ndarray) -> np.ndarray:
     return np.full(1, np.inf) if metric is None else metric(obs[None])
 
 
+def gated_action(agent, metric, obs: np.ndarray, a_b: np.ndarray, tau: float,
+                 deterministic: bool = True) -> tuple[np.ndarray, bool]:
+    """Eq. 5 for one observation: ``(a_c, used_residual)``; ``agent=None`` means base only."""
+    if agent is None:
+        return a_b, False
+    a_r = agent.act(obs[None], deterministic)
+    a_c, used = gate(a_b[None], a_r, uncertainty(metric, obs), tau)
+    return a_c[0], bool(used[0])
+
+
 def evaluate(env, base, metric=None, agent: ResidualSAC | None = None, tau: float = 0.0,
              episodes: int = 20, seed: int = 0) -> dict[str, float]:
     """Success rate, mean return and fraction of base actions over seeded episodes.
@@ -101,15 +111,11 @@ def evaluate(env, base, metric=None, agent: ResidualSAC | None = None, tau: floa
         obs, a_b = start_episode(env, base, metric, episode_seed(seed, 1, ep))
         done, success, ret = False, False, 0.0
         while not done:
-            if agent is None:
-                a_c, used = a_b[None], np.zeros(1, bool)
-            else:
-                a_r = agent.act(obs[None], deterministic=True)
-                a_c, used = gate(a_b[None], a_r, uncertainty(metric, obs), tau)
-            obs, reward, terminated, truncated, info = env.step(a_c[0])
+            a_c, used = gated_action(agent, metric, obs, a_b, tau)
+            obs, reward, terminated, truncated, info = env.step(a_c)
             success |= bool(info.get("success", False))
             ret += reward
-            base_steps += int(not used[0])
+            base_steps += int(not used)
             steps += 1
             done = terminated or truncated
             if not done:
@@ -124,8 +130,8 @@ def evaluate(env, base, metric=None, agent: ResidualSAC | None = None, tau: floa
 
 
 def run(env, eval_env, base, metric, schedule, sac: SACConfig | None = None,
-        cfg: RunConfig | None = None, resume: bool = True) -> list[dict]:
-    """Algorithm 1. Returns one record per evaluation (also at step 0 and at the end).
+        cfg: RunConfig | None = None, resume: bool = True) -> tuple[list[dict], ResidualSAC]:
+    """Algorithm 1. Returns one record per evaluation (also at step 0 and at the end) and the agent.
 
     ``metric`` is an uncertainty metric (``metric(obs) -> U``) or ``None`` for residual RL
     without gating; ``schedule(step) -> tau``. With ``cfg.checkpoint_path`` set and
@@ -197,7 +203,7 @@ def run(env, eval_env, base, metric, schedule, sac: SACConfig | None = None,
     if not records or records[-1]["step"] != step:
         record(step)
     bar.close()
-    return records
+    return records, agent
 
 
 def _fingerprint(sac: SACConfig, cfg: RunConfig, schedule, metric) -> dict:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from uarrl.envs.point_gap import PointGapDemonstrator, PointGapEnv
+from uarrl.envs.point_gap import PointGapDemonstrator, PointGapEnv, make_demonstrations
 
 HORIZONS = {"point-gap": 50}
 
@@ -22,4 +22,4 @@ def make(task: str, horizon: int | None = None, **kwargs) -> gym.Env:
     return gym.wrappers.TimeLimit(env, max_episode_steps=horizon or HORIZONS[task])
 
 
-__all__ = ["make", "PointGapEnv", "PointGapDemonstrator", "HORIZONS"]
+__all__ = ["make", "make_demonstrations", "PointGapEnv", "PointGapDemonstrator", "HORIZONS"]

@@ -16,6 +16,9 @@ from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.wrappers import TimeLimit
+
+from uarrl.demonstrations import collect_demonstrations
 
 GOAL = np.array([0.7, 0.0], np.float32)
 GOAL_RADIUS = 0.1
@@ -56,6 +59,19 @@ class PointGapEnv(gym.Env):
         return self.pos.copy(), float(success), bool(success or crash), False, info
 
 
+def draw(ax, wind_zone: float = 0.4) -> None:
+    """Draw the task on a matplotlib axis: wall with its gap, goal disc, windy bands."""
+    import matplotlib.patches as patches
+
+    w, g = WALL_HALF_THICKNESS, GAP_HALF_WIDTH
+    for y0, y1 in ((-1.0, -g), (g, 1.0)):
+        ax.add_patch(patches.Rectangle((-w, y0), 2 * w, y1 - y0, color="0.2", zorder=3))
+    for y0 in (wind_zone, -1.0):
+        ax.add_patch(patches.Rectangle((-1, y0), 2, 1 - wind_zone, color="tab:blue", alpha=0.08, lw=0))
+    ax.add_patch(patches.Circle(GOAL, GOAL_RADIUS, color="tab:green", alpha=0.6, zorder=3))
+    ax.set(xlim=(-1, 1), ylim=(-1, 1), aspect="equal", xlabel="x", ylabel="y")
+
+
 def crosses_wall(p0: np.ndarray, p1: np.ndarray) -> bool:
     """Does the segment p0 -> p1 touch the wall band |x| <= w outside the gap |y| < g?"""
     (x0, y0), (x1, y1) = p0, p1
@@ -85,3 +101,10 @@ class PointGapDemonstrator:
             direction = target - obs
             action = direction / max(np.linalg.norm(direction), 1e-6)
         return np.clip(action + self.noise * rng.standard_normal(2), -1.0, 1.0).astype(np.float32)
+
+
+def make_demonstrations(num_episodes: int = 50, seed: int = 0, noise: float = 0.3,
+                        start_y_range: float = 0.4, horizon: int = 50) -> dict[str, np.ndarray]:
+    """Successful noisy demonstrations from starts near the middle (|y| <= start_y_range)."""
+    env = TimeLimit(PointGapEnv(start_y_range=start_y_range), max_episode_steps=horizon)
+    return collect_demonstrations(env, PointGapDemonstrator(noise=noise), num_episodes, seed=seed)

@@ -1,0 +1,84 @@
+"""Execute a jupytext notebook with papermill, parameterised from a YAML params file.
+
+    python scripts/run_notebook.py notebooks/00_quickstart.py params/00_quickstart.yaml \\
+        runs/notebooks/00_quickstart.ipynb [-p name value ...]
+
+The .py source (jupytext percent format) is the notebook's source of truth; it is converted
+in memory, run with the notebook's own folder as working directory (as in JupyterLab), and the
+executed notebook is written to a temporary file first and renamed when the run succeeded.
+``-p`` values are parsed as YAML (``-p total_steps 100``, ``-p device cpu``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import jupytext
+import nbformat
+import papermill
+import yaml
+
+
+def load_params(path: Path, overrides: list[list[str]]) -> dict:
+    if not path.is_file():
+        sys.exit(f"params file not found: {path}")
+    try:
+        params = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as err:
+        sys.exit(f"params file {path} is not valid YAML: {err}")
+    if not isinstance(params, dict):
+        sys.exit(f"params file {path} must hold a mapping of parameter names to values")
+    for name, value in overrides:
+        params[name] = yaml.safe_load(value)
+    return params
+
+
+def check_names(notebook, params: dict, source: Path) -> None:
+    """Refuse parameters the notebook does not declare: a typo would otherwise be ignored."""
+    cells = [c for c in notebook.cells if "parameters" in c.get("metadata", {}).get("tags", [])]
+    if not cells:
+        sys.exit(f"{source} has no cell tagged 'parameters'")
+    declared = set()
+    for line in cells[0].source.splitlines():
+        name = line.split("=")[0].strip()
+        if "=" in line and name.isidentifier():
+            declared.add(name)
+    unknown = sorted(set(params) - declared)
+    if unknown:
+        sys.exit(f"unknown parameters for {source}: {', '.join(unknown)} (declared: {', '.join(sorted(declared))})")
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("notebook", type=Path)
+    parser.add_argument("params", type=Path)
+    parser.add_argument("output", type=Path)
+    parser.add_argument("-p", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"))
+    args = parser.parse_args(argv)
+
+    params = load_params(args.params, args.p)
+    notebook = jupytext.read(args.notebook)
+    check_names(notebook, params, args.notebook)
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    fd, source = tempfile.mkstemp(suffix=".ipynb", dir=args.output.parent, prefix=".src-")
+    os.close(fd)
+    fd, tmp_out = tempfile.mkstemp(suffix=".ipynb", dir=args.output.parent, prefix=".run-")
+    os.close(fd)
+    try:
+        nbformat.write(notebook, source)
+        papermill.execute_notebook(
+            source, tmp_out, parameters=params, cwd=str(args.notebook.resolve().parent),
+            kernel_name="python3", progress_bar=False, log_output=True,
+        )
+        os.replace(tmp_out, args.output)
+    finally:
+        for path in (source, tmp_out):
+            Path(path).unlink(missing_ok=True)
+
+
+if __name__ == "__main__":
+    main()
