@@ -64,6 +64,7 @@ def main(argv: list[str] | None = None) -> None:
     notebook = jupytext.read(args.notebook)
     check_names(notebook, params, args.notebook)
     args.output.parent.mkdir(parents=True, exist_ok=True)
+    os.environ["UARRL_TEXT_PROGRESS"] = "1"  # the kernel inherits it: text bars show in the log
     fd, source = tempfile.mkstemp(suffix=".ipynb", dir=args.output.parent, prefix=".src-")
     os.close(fd)
     fd, tmp_out = tempfile.mkstemp(suffix=".ipynb", dir=args.output.parent, prefix=".run-")

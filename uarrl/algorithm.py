@@ -22,13 +22,12 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from tqdm.auto import tqdm
 
 from uarrl.agent import ResidualSAC, SACConfig
 from uarrl.buffer import ReplayBuffer
 from uarrl.gating import gate
 from uarrl.io import atomic_torch_save, load_checkpoint
-from uarrl.utils import seed_everything
+from uarrl.utils import progress_bar, seed_everything
 
 
 @dataclass
@@ -56,7 +55,6 @@ class _Stats:
 
     steps: int = 0
     base_steps: int = 0
-    episodes: int = 0
     losses: dict[str, list[float]] = field(default_factory=dict)
 
     def add_losses(self, info: dict[str, float]) -> None:
@@ -84,7 +82,7 @@ def start_episode(env, base, metric, seed: int) -> tuple[np.ndarray, np.ndarray]
     return obs, base.act(obs[None])[0]
 
 
-def uncertainty(metric, obs: np.ndarray) -> np.ndarray:
+def uncertainty_of(metric, obs: np.ndarray) -> np.ndarray:
     """U(s) for one observation; without a metric every state counts as uncertain (plain RPL)."""
     return np.full(1, np.inf) if metric is None else metric(obs[None])
 
@@ -95,7 +93,7 @@ def gated_action(agent, metric, obs: np.ndarray, a_b: np.ndarray, tau: float,
     if agent is None:
         return a_b, False
     a_r = agent.act(obs[None], deterministic)
-    a_c, used = gate(a_b[None], a_r, uncertainty(metric, obs), tau)
+    a_c, used = gate(a_b[None], a_r, uncertainty_of(metric, obs), tau)
     return a_c[0], bool(used[0])
 
 
@@ -162,8 +160,8 @@ def run(env, eval_env, base, metric, schedule, sac: SACConfig | None = None,
         records.append({"step": at_step, **result, "tau": tau, "episodes": episode, **stats.summary()})
         bar.set_postfix(success=result["success_rate"], tau=f"{tau:.3g}", refresh=False)
 
-    bar = tqdm(total=cfg.total_steps, initial=step, desc="residual RL", disable=not cfg.progress,
-               mininterval=cfg.progress_mininterval)
+    bar = progress_bar(total=cfg.total_steps, initial=step, desc="residual RL", disable=not cfg.progress,
+                       mininterval=cfg.progress_mininterval)
     s, a_b = start_episode(env, base, metric, episode_seed(cfg.seed, 0, episode))  # a_b ~ pi_b(s_0)
     while step < cfg.total_steps:
         if step % cfg.eval_every == 0:
@@ -175,7 +173,7 @@ def run(env, eval_env, base, metric, schedule, sac: SACConfig | None = None,
         if burn_in:  # critic-only burn-in: execute the base action
             a_c, used = a_b[None], np.zeros(1, bool)
         else:
-            u = uncertainty(metric, s)  # Eq. 3 or Eq. 4
+            u = uncertainty_of(metric, s)  # Eq. 3 or Eq. 4
             a_c, used = gate(a_b[None], a_r, u, tau)  # Eq. 5
         s_next, r, terminated, truncated, info = env.step(a_c[0])
         a_b_next = base.act(s_next[None])[0]  # a'_b ~ pi_b(s_t+1), executed next if not done
@@ -192,7 +190,6 @@ def run(env, eval_env, base, metric, schedule, sac: SACConfig | None = None,
 
         if terminated or truncated:
             episode += 1
-            stats.episodes += 1
             if ckpt is not None and step >= next_checkpoint:
                 _save(ckpt, fingerprint, step, episode, records, stats, agent, buffer)
                 next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every

@@ -7,7 +7,8 @@ The arrays follow robomimic's per-step fields (obs, actions, rewards, dones, nex
 from __future__ import annotations
 
 import numpy as np
-from tqdm.auto import tqdm
+
+from uarrl.utils import progress_bar
 
 
 def collect_demonstrations(env, demonstrator, num_episodes: int, seed: int = 0,
@@ -25,7 +26,7 @@ def collect_demonstrations(env, demonstrator, num_episodes: int, seed: int = 0,
     rng = np.random.default_rng(seed)
     rows = {k: [] for k in ("obs", "actions", "rewards", "dones", "next_obs", "episode")}
     kept = attempts = successes = 0
-    with tqdm(total=num_episodes, desc="demonstrations", disable=not progress) as bar:
+    with progress_bar(total=num_episodes, desc="demonstrations", disable=not progress, mininterval=5.0) as bar:
         while kept < num_episodes:
             if attempts == max_attempts:
                 raise RuntimeError(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import random
 
 import numpy as np
@@ -30,3 +31,16 @@ def check_obs(obs: np.ndarray, obs_dim: int, who: str) -> np.ndarray:
     if not np.isfinite(obs).all():
         raise ValueError(f"{who}: observation contains NaN or inf")
     return obs
+
+
+def progress_bar(**kwargs):
+    """A tqdm bar: a widget in JupyterLab, text in a terminal or under ``UARRL_TEXT_PROGRESS=1``.
+
+    The papermill runner sets ``UARRL_TEXT_PROGRESS`` so that ``dvc repro`` shows progress in
+    the log (a widget would stay invisible there).
+    """
+    if os.environ.get("UARRL_TEXT_PROGRESS"):
+        from tqdm.std import tqdm
+    else:
+        from tqdm.auto import tqdm
+    return tqdm(**kwargs)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import torch
-from tqdm.auto import tqdm
 
 from uarrl.policies.base import BasePolicy
+from uarrl.utils import progress_bar
 
 
 def train_bc(policy: BasePolicy, obs: np.ndarray, actions: np.ndarray, steps: int = 5000,
@@ -27,7 +27,7 @@ def train_bc(policy: BasePolicy, obs: np.ndarray, actions: np.ndarray, steps: in
     opt = torch.optim.Adam(policy.parameters(), lr=lr)
     policy.train()
     losses = []
-    for _ in tqdm(range(steps), desc="behaviour cloning", disable=not progress, mininterval=1.0):
+    for _ in progress_bar(iterable=range(steps), desc="behaviour cloning", disable=not progress, mininterval=5.0):
         idx = torch.randint(len(obs_t), (batch_size,), generator=gen)
         loss = policy.loss(obs_t[idx], act_t[idx])
         if not torch.isfinite(loss):
