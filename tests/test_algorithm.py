@@ -105,3 +105,15 @@ def test_evaluate_base_alone_is_all_base_actions(base_policy):
     result = evaluate(make("point-gap"), base_policy, episodes=5, seed=0)
     assert result["base_action_fraction"] == 1.0
     assert 0.0 <= result["success_rate"] <= 1.0
+
+
+def test_burn_in_executes_base_actions_and_trains_only_the_critic(base_policy, distance):
+    sac = SACConfig(hidden_sizes=(32, 32), batch_size=32, learning_starts=100, critic_burn_in=400,
+                    utd_ratio=2, device="cpu")
+    records, agent = run(make("point-gap"), make("point-gap"), base_policy, distance,
+                         ExponentialDecay(0.1, 200), sac,
+                         RunConfig(total_steps=400, eval_every=400, eval_episodes=2, seed=1, progress=False))
+    assert records[-1]["train_base_action_fraction"] == 1.0
+    assert np.isnan(records[-1]["actor_loss"]) and np.isfinite(records[-1]["critic_loss"])
+    assert np.all(agent.act(np.zeros((3, 2)), deterministic=True) == 0.0)  # actor never moved
+    assert agent.num_updates == 2 * (400 - 100 + 1)  # utd_ratio critic updates per step
