@@ -94,7 +94,8 @@ def test_eq4_hand_computed():
     std = EnsembleVariance(members, statistic="std")(np.zeros((1, 2)))
     np.testing.assert_allclose(std, [(np.sqrt(1 / 6) + np.sqrt(0.5)) / 2], rtol=1e-6)
     metric.reset()
-    assert all(m.resets == 1 for m in members)
+    assert all(m.resets == 1 for m in metric.policies)
+    assert all(m.resets == 0 for m in members)  # its own copies: the acting policy is untouched
 
 
 def test_eq4_is_zero_for_identical_members():

@@ -7,6 +7,7 @@ the gate (Eq. 5, :mod:`uarrl.gating`) compares it with the threshold tau.
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 from typing import Literal, Sequence
 
@@ -138,11 +139,14 @@ class EnsembleVariance:
     Each member draws one action per observation; the population variance across the N
     members is averaged over action dimensions. ``statistic="std"`` takes the square root of
     the per-dimension variance before averaging, as the authors' released code does.
-    Members may be recurrent: :meth:`reset` resets them all at episode start.
+
+    The metric holds its own copies of the members. The base policy that acts may be one of
+    them (the authors executed member 0); with recurrent members, sharing the object would
+    step its hidden state twice per environment step. :meth:`reset` resets the copies.
     """
 
     def __init__(self, policies: Sequence, statistic: Literal["variance", "std"] = "variance"):
-        self.policies = list(policies)
+        self.policies = [copy.deepcopy(p) for p in policies]
         if len(self.policies) < 2:
             raise ValueError(f"EnsembleVariance needs at least 2 policies, got {len(self.policies)}")
         if statistic not in ("variance", "std"):

@@ -15,6 +15,7 @@ episode itself (``ignore_done``); the horizon truncates it (``uarrl.envs.make``)
 from __future__ import annotations
 
 import json
+import logging
 from dataclasses import dataclass
 
 import gymnasium as gym
@@ -91,6 +92,9 @@ class RobosuiteEnv(gym.Env):
     def __init__(self, task: str, control_freq: int = 20):
         import robosuite
 
+        # robosuite warns at every construction that the BASIC config names parts a Panda
+        # lacks (legs, torso, ...): harmless, and it would bury real messages.
+        logging.getLogger("robosuite_logs").setLevel(logging.ERROR)
         if task not in TASKS:
             raise ValueError(f"unknown robosuite task {task!r}; available: {sorted(TASKS)}")
         self.task, self.spec_ = task, TASKS[task]

@@ -1,9 +1,18 @@
-"""Base policies pi_b: a common interface (:class:`BasePolicy`) and behaviour cloning."""
+"""Base policies pi_b: a common interface (:class:`BasePolicy`), its kinds, and behaviour cloning."""
 
-from uarrl.policies.base import BasePolicy, load_policy
-from uarrl.policies.bc import train_bc
+from uarrl.policies.base import BasePolicy, build_policy, load_policy
+from uarrl.policies.bc import sequence_starts, train_bc
+from uarrl.policies.diffusion import DiffusionPolicy
+from uarrl.policies.ensemble import Ensemble
 from uarrl.policies.gaussian_mlp import GaussianMLPPolicy
+from uarrl.policies.gmm_rnn import GMMRNNPolicy
+from uarrl.policies.mlp import MLPPolicy
 
-POLICY_CLASSES = {cls.__name__: cls for cls in (GaussianMLPPolicy,)}
+POLICY_CLASSES = {
+    cls.__name__: cls for cls in (GaussianMLPPolicy, MLPPolicy, GMMRNNPolicy, DiffusionPolicy, Ensemble)
+}
 
-__all__ = ["BasePolicy", "GaussianMLPPolicy", "POLICY_CLASSES", "load_policy", "train_bc"]
+__all__ = [
+    "BasePolicy", "DiffusionPolicy", "Ensemble", "GMMRNNPolicy", "GaussianMLPPolicy", "MLPPolicy",
+    "POLICY_CLASSES", "build_policy", "load_policy", "sequence_starts", "train_bc",
+]

@@ -3,7 +3,9 @@
 A base policy is a torch module that acts on batches of raw observations ``(B, obs_dim)``
 with a stochastic sample ``a_b ~ pi_b(. | s)`` in [-1, 1]^act_dim, keeps its observation
 normaliser as buffers (saved with it), and may be recurrent (``reset`` starts an episode).
-It trains by minimising ``loss(obs, actions)`` (see :mod:`uarrl.policies.bc`).
+It trains by minimising ``loss(obs, actions)`` (see :mod:`uarrl.policies.bc`): on pairs
+``(B, obs_dim), (B, act_dim)``, or, for a recurrent policy (``seq_len`` set), on windows of
+``seq_len`` consecutive steps of one demonstration, ``(B, seq_len, obs_dim), (B, seq_len, act_dim)``.
 """
 
 from __future__ import annotations
@@ -19,6 +21,9 @@ from uarrl.utils import check_obs
 
 
 class BasePolicy(nn.Module):
+    seq_len: int | None = None  # recurrent policies: length of the training windows
+    bc_lr, bc_batch_size = 1e-3, 256  # behaviour-cloning defaults; subclasses use their paper's
+
     def __init__(self, obs_dim: int, act_dim: int):
         super().__init__()
         self.obs_dim, self.act_dim = obs_dim, act_dim
@@ -28,6 +33,11 @@ class BasePolicy(nn.Module):
     def init_kwargs(self) -> dict:
         """Constructor arguments, so :func:`load_policy` can rebuild the module."""
         raise NotImplementedError
+
+    @classmethod
+    def from_init_kwargs(cls, init_kwargs: dict) -> "BasePolicy":
+        """Rebuild an untrained module from :meth:`init_kwargs` (an ensemble rebuilds its members)."""
+        return cls(**init_kwargs)
 
     def set_normalizer(self, obs: np.ndarray) -> None:
         obs = torch.as_tensor(obs, dtype=torch.float32)
@@ -70,16 +80,21 @@ class BasePolicy(nn.Module):
 def load_policy(path: str | Path, obs_dim: int | None = None, act_dim: int | None = None,
                 task: str | None = None) -> BasePolicy:
     """Load a saved base policy; a checkpoint for another task or other dims fails clearly."""
-    from uarrl.policies import POLICY_CLASSES
-
     state = load_checkpoint(path, expected_kind="BasePolicy")
     meta = state["metadata"]
     for name, want in (("obs_dim", obs_dim), ("act_dim", act_dim), ("task", task)):
         if want is not None and meta.get(name) != want:
             raise ValueError(f"base policy {path} has {name}={meta.get(name)!r}, expected {want!r}")
-    if state["class"] not in POLICY_CLASSES:
-        raise ValueError(f"base policy {path} is a {state['class']!r}; known: {sorted(POLICY_CLASSES)}")
-    policy = POLICY_CLASSES[state["class"]](**state["init_kwargs"])
+    policy = build_policy(state["class"], state["init_kwargs"])
     policy.load_state_dict(state["state_dict"])
     policy.metadata = meta
     return policy.eval()
+
+
+def build_policy(class_name: str, init_kwargs: dict) -> BasePolicy:
+    """An untrained policy of a registered class, e.g. from a checkpoint's class and kwargs."""
+    from uarrl.policies import POLICY_CLASSES
+
+    if class_name not in POLICY_CLASSES:
+        raise ValueError(f"unknown base policy class {class_name!r}; known: {sorted(POLICY_CLASSES)}")
+    return POLICY_CLASSES[class_name].from_init_kwargs(init_kwargs)
