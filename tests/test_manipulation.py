@@ -98,3 +98,14 @@ def test_vector_env_steps_in_workers_and_resets_in_the_same_step():
     assert info["final_obs"][0].shape == (19,)  # the ended episode's last observation
     assert not np.allclose(info["final_obs"][0], obs[0])  # obs is already the next episode's
     venv.close()
+
+
+def test_the_scene_does_not_depend_on_numpy_global_state():
+    """Building the model draws from NumPy's global generator (Lift's cube size); it is seeded."""
+    observations = []
+    for global_seed in (1, 2):
+        np.random.seed(global_seed)
+        env = make("lift")
+        observations.append(env.reset(seed=0)[0])
+        env.close()
+    np.testing.assert_array_equal(*observations)

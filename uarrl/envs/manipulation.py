@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import logging
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import gymnasium as gym
@@ -84,12 +85,22 @@ def env_args(task: str, control_freq: int = 20) -> str:
                        "env_kwargs": env_kwargs(task, control_freq)}, default=str)
 
 
+@contextmanager
+def _global_numpy_seed(seed: int):
+    saved = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        yield
+    finally:
+        np.random.set_state(saved)
+
+
 class RobosuiteEnv(gym.Env):
     """A gymnasium view of one robosuite task with robomimic's flat observation."""
 
     metadata = {"render_modes": []}  # gymnasium's vector envs read this
 
-    def __init__(self, task: str, control_freq: int = 20):
+    def __init__(self, task: str, control_freq: int = 20, model_seed: int = 0):
         import robosuite
 
         # robosuite warns at every construction that the BASIC config names parts a Panda
@@ -98,7 +109,10 @@ class RobosuiteEnv(gym.Env):
         if task not in TASKS:
             raise ValueError(f"unknown robosuite task {task!r}; available: {sorted(TASKS)}")
         self.task, self.spec_ = task, TASKS[task]
-        self.sim_env = robosuite.make(self.spec_.env_name, **env_kwargs(task, control_freq))
+        # Building the model draws from NumPy's global generator too (Lift's cube size): seed
+        # it, so every process builds the same scene; resets keep that model (no hard reset).
+        with _global_numpy_seed(model_seed):
+            self.sim_env = robosuite.make(self.spec_.env_name, **env_kwargs(task, control_freq))
         dim = obs_dim(task)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (dim,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (ACT_DIM,), np.float32)
@@ -115,12 +129,8 @@ class RobosuiteEnv(gym.Env):
         super().reset(seed=seed)
         # robosuite samples object placements from NumPy's global generator: seed it from this
         # env's own generator for the reset only, and leave the caller's global state alone.
-        saved = np.random.get_state()
-        np.random.seed(int(self.np_random.integers(2**31)))
-        try:
+        with _global_numpy_seed(int(self.np_random.integers(2**31))):
             self.sim_env.reset()
-        finally:
-            np.random.set_state(saved)
         raw = self.sim_env._get_observations(force_update=True)  # fills the to-eef zeros
         return self.flatten(raw), {"state": self.sim_state()}
 
