@@ -23,3 +23,26 @@ stages:
     metrics:
       - results/quickstart.json:
           cache: false
+
+  demonstrations:
+    foreach: [lift, can, square]
+    do:
+      cmd: python scripts/run_notebook.py notebooks/01_demonstrations.py params/01_demonstrations.yaml runs/notebooks/01_demonstrations_${item}.ipynb -p task ${item}
+      deps:
+        - notebooks/01_demonstrations.py
+        - scripts/run_notebook.py
+        - uarrl/demonstrations.py
+        - uarrl/demonstrators
+        - uarrl/datasets
+        - uarrl/envs/manipulation.py
+      params:
+        - params/01_demonstrations.yaml:
+      outs:
+        - data/${item}_ph.hdf5
+        - data/${item}_mh.hdf5
+        - runs/notebooks/01_demonstrations_${item}.ipynb
+        - figures/demonstrations_${item}.png:
+            cache: false
+      metrics:
+        - results/demonstrations_${item}.json:
+            cache: false

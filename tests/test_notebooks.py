@@ -54,3 +54,17 @@ def test_bad_params_fail_with_one_clear_message(tmp_path, content, message):
 def test_missing_params_file(tmp_path):
     result = run_notebook("notebooks/00_quickstart.py", tmp_path / "nope.yaml", tmp_path / "o.ipynb")
     assert result.returncode != 0 and "params file not found" in result.stderr
+
+
+def test_demonstrations_notebook_runs_with_tiny_parameters(tmp_path):
+    out = tmp_path / "demos.ipynb"
+    result = run_notebook(
+        "notebooks/01_demonstrations.py", ROOT / "params" / "01_demonstrations.yaml", out,
+        ("task", "lift"), ("num_ph", 2), ("num_mh", 6), ("data_dir", tmp_path / "data"),
+        ("figures_dir", tmp_path / "figures"), ("results_dir", tmp_path / "results"),
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert sorted(p.name for p in (tmp_path / "data").iterdir()) == ["lift_mh.hdf5", "lift_ph.hdf5"]
+    assert (tmp_path / "figures" / "demonstrations_lift.png").is_file()
+    summary = json.loads((tmp_path / "results" / "demonstrations_lift.json").read_text())
+    assert summary["ph"]["demos"] == 2 and summary["mh"]["demos"] == 6

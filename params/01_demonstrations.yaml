@@ -1,0 +1,6 @@
+# Parameters of notebooks/01_demonstrations.py (the task comes from the DVC foreach).
+# robomimic's sizes: 200 proficient (PH) and 300 multi-human (MH) demonstrations per task.
+num_ph: 200
+num_mh: 300
+seed: 0
+workers: 2
