@@ -46,3 +46,54 @@ stages:
       metrics:
         - results/demonstrations_${item}.json:
             cache: false
+
+  base_policies:
+    cmd: python scripts/run_notebook.py notebooks/02_base_policies.py params/02_base_policies.yaml runs/notebooks/02_base_policies.ipynb
+    deps:
+      - notebooks/02_base_policies.py
+      - scripts/run_notebook.py
+      - uarrl/policies
+      - uarrl/experiments/base_policies.py
+      - uarrl/evaluation.py
+      - uarrl/algorithm.py
+      - uarrl/envs/manipulation.py
+      - data/lift_mh.hdf5
+      - data/can_mh.hdf5
+      - data/square_ph.hdf5
+      - data/square_mh.hdf5
+    params:
+      - params/02_base_policies.yaml:
+    outs:
+      - runs/base_policies
+      - runs/notebooks/02_base_policies.ipynb
+      - figures/base_policies.png:
+          cache: false
+      - results/base_policies.csv:
+          cache: false
+    metrics:
+      - results/base_policies.json:
+          cache: false
+
+  calibration:
+    cmd: python scripts/run_notebook.py notebooks/03_uncertainty_calibration.py params/03_uncertainty_calibration.yaml runs/notebooks/03_uncertainty_calibration.ipynb
+    deps:
+      - notebooks/03_uncertainty_calibration.py
+      - scripts/run_notebook.py
+      - uarrl/experiments/calibration.py
+      - uarrl/uncertainty.py
+      - runs/base_policies
+      - data/lift_mh.hdf5
+      - data/can_mh.hdf5
+      - data/square_ph.hdf5
+      - data/square_mh.hdf5
+    params:
+      - params/03_uncertainty_calibration.yaml:
+    outs:
+      - runs/notebooks/03_uncertainty_calibration.ipynb
+      - figures/uncertainty_calibration.png:
+          cache: false
+      - results/calibration.csv:
+          cache: false
+    metrics:
+      - results/calibration.json:
+          cache: false

@@ -68,3 +68,40 @@ def test_demonstrations_notebook_runs_with_tiny_parameters(tmp_path):
     assert (tmp_path / "figures" / "demonstrations_lift.png").is_file()
     summary = json.loads((tmp_path / "results" / "demonstrations_lift.json").read_text())
     assert summary["ph"]["demos"] == 2 and summary["mh"]["demos"] == 6
+
+
+def test_base_policy_and_calibration_notebooks_run_with_tiny_parameters(tmp_path):
+    import numpy as np
+
+    from helpers import synthetic
+    from uarrl.datasets import write_robomimic
+
+    demos = synthetic("lift", [12, 15, 10, 14], seed=0)
+    demos["actions"] = np.tanh(demos["actions"])
+    write_robomimic(tmp_path / "data" / "lift_mh.hdf5", "lift", demos)
+    policies = ('{"lift-gmm": {"task": "lift", "kind": "gmm", "dataset": "mh", "steps": 4, "num_demos": 3, '
+                '"policy_kwargs": {"hidden_size": 8, "num_layers": 1, "seq_len": 4}}, '
+                '"lift-diffusion": {"task": "lift", "kind": "diffusion", "dataset": "mh", "steps": 4, '
+                '"ensemble": 2, "policy_kwargs": {"hidden_sizes": [8]}}}')
+    dirs = [("data_dir", tmp_path / "data"), ("checkpoints_dir", tmp_path / "ckpt"),
+            ("figures_dir", tmp_path / "figures"), ("results_dir", tmp_path / "results")]
+    result = run_notebook("notebooks/02_base_policies.py", ROOT / "params" / "02_base_policies.yaml",
+                          tmp_path / "02.ipynb", ("policies", policies), ("eval_episodes", 2), ("workers", 1),
+                          ("curve_points", 2), ("curve_episodes", 1), ("device", "cpu"), *dirs)
+    assert result.returncode == 0, result.stderr[-3000:]
+    table = (tmp_path / "results" / "base_policies.csv").read_text().splitlines()
+    assert table[0] == "task,policy,dataset,episodes,success,ci_low,ci_high"
+    assert [line.split(",")[:2] for line in table[1:]] == [["lift", "gmm"], ["lift", "diffusion"]]
+    assert sorted(p.name for p in (tmp_path / "ckpt").iterdir()) == [
+        "lift-diffusion.pt", "lift-diffusion_rollouts.npz", "lift-gmm.pt", "lift-gmm_rollouts.npz"]
+    assert sorted(p.name for p in (tmp_path / "figures").iterdir()) == ["base_policies.png",
+                                                                       "base_policies_training.png"]
+    result = run_notebook("notebooks/03_uncertainty_calibration.py",
+                          ROOT / "params" / "03_uncertainty_calibration.yaml", tmp_path / "03.ipynb",
+                          ("policies", "[lift-gmm, lift-diffusion]"), ("device", "cpu"), *dirs)
+    assert result.returncode == 0, result.stderr[-3000:]
+    calibration = json.loads((tmp_path / "results" / "calibration.json").read_text())
+    assert sorted(calibration["U"]["lift-diffusion"]) == ["distance", "distance-authors", "ensemble", "ensemble-std"]
+    assert sorted(calibration["U"]["lift-gmm"]) == ["distance", "distance-authors"]
+    assert all(u > 0 for metrics in calibration["U"].values() for u in metrics.values())
+    assert (tmp_path / "figures" / "uncertainty_calibration.png").is_file()

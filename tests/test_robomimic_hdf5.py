@@ -8,25 +8,9 @@ import pytest
 from uarrl.datasets import load_robomimic, write_robomimic
 from uarrl.envs.manipulation import TASKS, obs_dim, obs_layout
 
+from helpers import synthetic
+
 FIELDS = ("obs", "next_obs", "actions", "rewards", "dones", "episode", "states")
-
-
-def synthetic(task, lengths, seed=0, states=True):
-    """Flat demos as collect_demonstrations returns them; actions[:, 0] is the demo index."""
-    rng = np.random.default_rng(seed)
-    rows, dim = sum(lengths), obs_dim(task)
-    episode = np.repeat(np.arange(len(lengths)), lengths)
-    dones = np.zeros(rows, np.float32)
-    dones[np.cumsum(lengths) - 1] = 1
-    actions = rng.uniform(-1, 1, (rows, 7)).astype(np.float32)
-    actions[:, 0] = episode
-    demos = dict(obs=rng.normal(size=(rows, dim)).astype(np.float32), actions=actions,
-                 rewards=dones.copy(), dones=dones,
-                 next_obs=rng.normal(size=(rows, dim)).astype(np.float32), episode=episode,
-                 success_rate=np.float64(1.0))
-    if states:
-        demos["states"] = rng.normal(size=(rows, 32))
-    return demos
 
 
 def assert_same(loaded, demos, rows=slice(None)):

@@ -7,9 +7,11 @@ Modules, one concept each:
     agent         ResidualSAC, critic on the combined action (Eqs. 8-11)
     buffer        replay of (s, a_c, a_b, r, s', a'_b, terminated)
     algorithm     Algorithm 1 as one loop, evaluation, checkpoint and resume
+    evaluation    seeded episodes in worker processes, Wilson intervals, AUROC
     policies      base policies pi_b and behaviour cloning
     envs          tasks by name (uarrl.envs.make)
     demonstrations  scripted demonstration collection
+    experiments   the paper's experiments assembled from the above (base policies, calibration)
 """
 
 __version__ = "0.1.0"

@@ -97,33 +97,42 @@ def gated_action(agent, metric, obs: np.ndarray, a_b: np.ndarray, tau: float,
     return a_c[0], bool(used[0])
 
 
+def play_episode(env, base, metric=None, agent: ResidualSAC | None = None, tau: float = 0.0,
+                 seed: int = 0, record_obs: bool = False) -> dict:
+    """One episode reset with ``seed``: success, return, steps, base-action steps (and the states).
+
+    The residual acts at its mean (``deterministic``) under the gate of Eq. 5 with threshold
+    ``tau``; ``agent=None`` plays the base policy alone. With ``record_obs`` the visited states
+    s_0 ... s_{T-1} come back as ``obs`` (T, obs_dim).
+    """
+    obs, a_b = start_episode(env, base, metric, seed)
+    done, success, ret, steps, base_steps, visited = False, False, 0.0, 0, 0, []
+    while not done:
+        if record_obs:
+            visited.append(obs)
+        a_c, used = gated_action(agent, metric, obs, a_b, tau)
+        obs, reward, terminated, truncated, info = env.step(a_c)
+        success |= bool(info.get("success", False))
+        ret += reward
+        steps += 1
+        base_steps += int(not used)
+        done = terminated or truncated
+        if not done:
+            a_b = base.act(obs[None])[0]
+    out = {"success": success, "return": ret, "steps": steps, "base_steps": base_steps}
+    if record_obs:
+        out["obs"] = np.asarray(visited, dtype=np.float32)
+    return out
+
+
 def evaluate(env, base, metric=None, agent: ResidualSAC | None = None, tau: float = 0.0,
              episodes: int = 20, seed: int = 0) -> dict[str, float]:
-    """Success rate, mean return and fraction of base actions over seeded episodes.
-
-    The residual acts at its mean (``deterministic``) under the same gate as in training.
-    ``agent=None`` evaluates the base policy alone.
-    """
-    successes, returns, base_steps, steps = [], [], 0, 0
-    for ep in range(episodes):
-        obs, a_b = start_episode(env, base, metric, episode_seed(seed, 1, ep))
-        done, success, ret = False, False, 0.0
-        while not done:
-            a_c, used = gated_action(agent, metric, obs, a_b, tau)
-            obs, reward, terminated, truncated, info = env.step(a_c)
-            success |= bool(info.get("success", False))
-            ret += reward
-            base_steps += int(not used)
-            steps += 1
-            done = terminated or truncated
-            if not done:
-                a_b = base.act(obs[None])[0]
-        successes.append(success)
-        returns.append(ret)
+    """Success rate, mean return and fraction of base actions over seeded episodes (see play_episode)."""
+    results = [play_episode(env, base, metric, agent, tau, episode_seed(seed, 1, ep)) for ep in range(episodes)]
     return {
-        "success_rate": float(np.mean(successes)),
-        "return_mean": float(np.mean(returns)),
-        "base_action_fraction": base_steps / steps,
+        "success_rate": float(np.mean([r["success"] for r in results])),
+        "return_mean": float(np.mean([r["return"] for r in results])),
+        "base_action_fraction": sum(r["base_steps"] for r in results) / sum(r["steps"] for r in results),
     }
 
 

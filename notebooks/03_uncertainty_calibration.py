@@ -1,0 +1,146 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # Uncertainty calibration: does U(s) predict where the base policy fails?
+#
+# The method trusts the base action where its uncertainty is below the threshold,
+# $a_c = a_b$ if $U(s) < \tau$ else $a_b + a_r$ (Eq. 5), with $\tau = U \cdot e^{-t/\lambda}$
+# (Eq. 6). That is only sensible if $U(s)$ is high where the base policy goes wrong. This
+# notebook measures both metrics on the base policies of notebook 02:
+#
+# * **distance to data** (Eq. 3): $U_d(s) = \min_{d \in D} \lVert d - s \rVert$ on normalised
+#   states, $D$ the states the policy was trained on;
+# * **ensemble variance** (Eq. 4): the variance of the members' sampled actions, averaged
+#   over action dimensions (the diffusion ensembles).
+#
+# For every state of the 50 evaluation episodes of each base policy it asks how well U tells
+# states of failed episodes from states of successful ones (AUROC), and it chooses the initial
+# threshold U per task as a quantile of U on the successful episodes' states, set beside the
+# paper's Table 3. The paper's distance values are in the units of the authors' code (squared
+# distance / number of dataset rows on raw observations), shown as `distance-authors`.
+
+# %% tags=["parameters"]
+policies = ["lift-gmm", "can-gmm", "square-gmm", "can-diffusion", "square-diffusion"]
+quantile = 0.9  # U = this quantile of U(s) over states of successful base-policy episodes
+seed = 0
+device = "auto"
+data_dir = "../data"
+checkpoints_dir = "../runs/base_policies"
+figures_dir = "../figures"
+results_dir = "../results"
+
+# %%
+import json
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import seaborn as sns
+
+from uarrl.datasets import load_robomimic
+from uarrl.evaluation import load_rollouts
+from uarrl.experiments.base_policies import BasePolicySpec, load_training_data
+from uarrl.experiments.calibration import (PAPER_U, along_episodes, make_metric, separation,
+                                           threshold_from_rollouts)
+from uarrl.io import atomic_path
+from uarrl.policies import Ensemble, load_policy
+
+sns.set_theme(style="whitegrid")
+checkpoints, figures, results = Path(checkpoints_dir), Path(figures_dir), Path(results_dir)
+for folder in (figures, results):
+    folder.mkdir(parents=True, exist_ok=True)
+
+# %% [markdown]
+# ## 1. U along the evaluation episodes, and on held-out demonstrations
+# Each base policy comes with the states its evaluation episodes visited. The distance metric
+# is built from exactly the demonstrations the policy was trained on; the demonstrations of the
+# same file that it did not see (the `valid` split) show what U looks like on good behaviour
+# the metric has not memorised.
+
+# %%
+measured, rows = {}, []
+for name in policies:
+    policy = load_policy(checkpoints / f"{name}.pt")
+    spec = BasePolicySpec(**policy.metadata["spec"])
+    train = load_training_data(spec, data_dir)
+    records = load_rollouts(checkpoints / f"{name}_rollouts.npz")
+    full = load_robomimic(spec.dataset_path(data_dir), spec.task)
+    unseen = [i for i, demo in enumerate(full["demo_names"]) if demo not in set(train["demo_names"])]
+    held_out = [full["obs"][full["episode"] == i] for i in unseen]
+    success = [r["success"] for r in records]
+    metrics = ["distance", "distance-authors"] + (["ensemble", "ensemble-std"] if isinstance(policy, Ensemble) else [])
+    for metric_name in metrics:
+        metric = make_metric(metric_name, policy, train["obs"], device=device)
+        u = along_episodes(metric, [r["obs"] for r in records], seed=seed)
+        u_demo = along_episodes(metric, held_out, seed=seed)
+        threshold = threshold_from_rollouts(u, success, quantile)
+        all_u = np.concatenate(u)
+        paper = PAPER_U.get((spec.task, spec.kind, metric_name.replace("-authors", "").replace("-std", "")))
+        comparable = metric_name in ("distance-authors", "ensemble-std")  # the units of the paper's table
+        rows.append({"policy": name, "task": spec.task, "base": spec.kind, "metric": metric_name,
+                     "episodes": len(records), "success": float(np.mean(success)), **separation(u, success),
+                     "heldout_demos": len(held_out),
+                     "median_U_heldout": float(np.median(np.concatenate(u_demo))) if u_demo else np.nan,
+                     "median_U_success": float(np.median(np.concatenate([v for v, s in zip(u, success) if s] or [[np.nan]]))),
+                     "median_U_failure": float(np.median(np.concatenate([v for v, s in zip(u, success) if not s] or [[np.nan]]))),
+                     "quantile": quantile, "U": threshold, "base_fraction_at_U": float(np.mean(all_u < threshold)),
+                     "paper_U": paper[0] if paper and comparable else np.nan,
+                     "paper_decay": paper[1] if paper else np.nan})
+        measured[name, metric_name] = (u, success, threshold, u_demo)
+table = pd.DataFrame(rows)
+table.round(4)
+
+# %% [markdown]
+# `base_fraction_at_U` is the share of all visited states on which the gate keeps the base
+# action at the start of learning; it falls as tau decays. An AUROC well above 0.5 means the
+# residual's exploration starts where the base policy's failures are.
+#
+# ## 2. Pictures: U on successful vs failed episodes, and along time
+
+# %%
+shown = [(n, m) for n in policies for m in ("distance", "ensemble") if (n, m) in measured]
+fig, axes = plt.subplots(len(shown), 2, figsize=(13, 2.8 * len(shown)), squeeze=False)
+for (name, metric_name), (ax_hist, ax_time) in zip(shown, axes):
+    u, success, threshold, u_demo = measured[name, metric_name]
+    groups = [("held-out demos", v) for v in u_demo] + [("success" if s else "failure", v) for v, s in zip(u, success)]
+    frame = pd.DataFrame({"U": np.concatenate([v for _, v in groups]),
+                          "states of": np.concatenate([np.full(len(v), g) for g, v in groups])})
+    frame = frame[frame["U"] > 0]
+    sns.histplot(data=frame, x="U", hue="states of", stat="density", common_norm=False, log_scale=True,
+                 element="step", palette={"held-out demos": "tab:blue", "success": "tab:green", "failure": "tab:red"},
+                 ax=ax_hist)
+    ax_hist.axvline(threshold, color="black", ls="--", label="U")
+    row = table[(table.policy == name) & (table.metric == metric_name)].iloc[0]
+    ax_hist.set(title=f"{name}, {metric_name}: AUROC states {row.auroc_states:.2f}, "
+                f"episodes {row.auroc_episodes:.2f}")
+    for v, s in list(zip(u, success))[:12]:  # the first 12 evaluation episodes
+        ax_time.plot(v, color="tab:green" if s else "tab:red", lw=0.8, alpha=0.7)
+    ax_time.axhline(threshold, color="black", ls="--")
+    ax_time.set(yscale="log", xlabel="env step", ylabel="U(s)", title=f"{name}: U along 12 episodes (--: U)")
+fig.tight_layout()
+fig.savefig(figures / "uncertainty_calibration.png", dpi=100)
+
+# %% [markdown]
+# ## 3. U per task, beside the paper's
+# The runs of notebook 04 start tau at the calibrated U. The paper's values are only
+# comparable in the authors' units (`distance-authors`, `ensemble-std`); they also depend on
+# the dataset (its size enters the authors' distance), so ours differ.
+
+# %%
+table[["policy", "metric", "U", "paper_U", "median_U_heldout", "median_U_success", "median_U_failure", "paper_decay", "auroc_states", "auroc_episodes", "base_fraction_at_U"]]
+
+# %%
+thresholds = {name: {m: float(t) for (n, m), (_, _, t, _) in measured.items() if n == name} for name in policies}
+with atomic_path(results / "calibration.csv") as tmp:
+    table.to_csv(tmp, index=False, float_format="%.6g")
+with atomic_path(results / "calibration.json") as tmp:
+    Path(tmp).write_text(json.dumps({"quantile": quantile, "U": thresholds}, indent=2) + "\n")

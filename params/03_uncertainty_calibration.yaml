@@ -1,0 +1,6 @@
+# Parameters of notebooks/03_uncertainty_calibration.py: which base policies of notebook 02 to
+# calibrate, and the quantile of U(s) on successful episodes' states that sets U.
+policies: [lift-gmm, can-gmm, square-gmm, can-diffusion, square-diffusion]
+quantile: 0.9
+seed: 0
+device: auto

@@ -1,0 +1,145 @@
+"""Base policies for the paper's tasks: which data, which model, how long, from one spec.
+
+The paper starts residual learning from imitation policies of moderate success (GMM Lift-MH
+0.80, Can-MH 0.40, Square-PH 0.55; diffusion Can-MH 0.65, Square-MH 0.19; MLP Lift about
+0.7), so a spec fixes everything that sets a policy's strength: the dataset (``ph``/``mh``),
+an optional robomimic filter key and a seeded subset of ``num_demos`` demonstrations, the
+number of behaviour-cloning steps and the network. ``params/02_base_policies.yaml`` holds the
+specs used for the results.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import torch
+
+from uarrl.datasets import load_robomimic
+from uarrl.envs.manipulation import TASKS, obs_dim
+from uarrl.policies import DiffusionPolicy, Ensemble, GMMRNNPolicy, MLPPolicy, train_bc
+from uarrl.policies.base import BasePolicy
+from uarrl.utils import resolve_device
+
+KINDS = {"gmm": GMMRNNPolicy, "diffusion": DiffusionPolicy, "mlp": MLPPolicy}
+ACT_DIM = 7
+# The paper's base-policy success at the start of its curves (REFERENCE.md section 1); MLP Lift
+# is read off the critic ablation (about 0.7).
+PAPER_BASE_SUCCESS = {("lift", "gmm"): 0.80, ("can", "gmm"): 0.40, ("square", "gmm"): 0.55,
+                      ("can", "diffusion"): 0.65, ("square", "diffusion"): 0.19, ("lift", "mlp"): 0.70}
+
+
+@dataclass
+class BasePolicySpec:
+    """One base policy: task, model kind, training data and training length."""
+
+    task: str
+    kind: str  # gmm | diffusion | mlp
+    dataset: str  # ph | mh: data/<task>_<dataset>.hdf5
+    steps: int  # behaviour-cloning steps
+    filter_key: str | None = None  # a robomimic mask, e.g. "train", "worse"
+    num_demos: int | None = None  # a seeded random subset of that many demonstrations
+    ensemble: int = 1  # > 1: that many independently seeded members (Eq. 4); member 0 acts
+    batch_size: int | None = None  # None: the kind's own default
+    lr: float | None = None
+    policy_kwargs: dict = field(default_factory=dict)  # e.g. hidden_sizes
+    seed: int = 0
+
+    def __post_init__(self):
+        if self.task not in TASKS:
+            raise ValueError(f"base policy spec: unknown task {self.task!r}; choose from {sorted(TASKS)}")
+        if self.kind not in KINDS:
+            raise ValueError(f"base policy spec: unknown kind {self.kind!r}; choose from {sorted(KINDS)}")
+        if self.dataset not in ("ph", "mh"):
+            raise ValueError(f"base policy spec: dataset must be 'ph' or 'mh', got {self.dataset!r}")
+        for name in ("steps", "ensemble"):
+            if not isinstance(getattr(self, name), int) or getattr(self, name) < 1:
+                raise ValueError(f"base policy spec: {name} must be an integer >= 1, got {getattr(self, name)!r}")
+        if self.num_demos is not None and (not isinstance(self.num_demos, int) or self.num_demos < 1):
+            raise ValueError(f"base policy spec: num_demos must be null or an integer >= 1, got {self.num_demos!r}")
+
+    @classmethod
+    def from_params(cls, name: str, params: dict) -> "BasePolicySpec":
+        """A spec from a params-file entry; unknown or missing keys give one clear error."""
+        known = {f.name for f in fields(cls)}
+        if not isinstance(params, dict):
+            raise ValueError(f"base policy {name!r}: expected a mapping of settings, got {params!r}")
+        unknown = sorted(set(params) - known)
+        if unknown:
+            raise ValueError(f"base policy {name!r}: unknown settings {unknown}; known: {sorted(known)}")
+        try:
+            return cls(**params)
+        except TypeError as err:
+            raise ValueError(f"base policy {name!r}: {err}") from None
+
+    def dataset_path(self, data_dir: str | Path = "data") -> Path:
+        return Path(data_dir) / f"{self.task}_{self.dataset}.hdf5"
+
+    def build(self) -> BasePolicy:
+        """The untrained policy; member i initialised from seed ``seed + i``."""
+        members = []
+        for i in range(self.ensemble):
+            torch.manual_seed(self.seed + i)
+            members.append(KINDS[self.kind](obs_dim(self.task), ACT_DIM, **self.policy_kwargs))
+        return Ensemble(members) if self.ensemble > 1 else members[0]
+
+
+def dataset_label(spec: BasePolicySpec) -> str:
+    """The data a policy saw, for tables: ``mh``, ``mh/worse``, ``ph, 50 demos``."""
+    label = spec.dataset + (f"/{spec.filter_key}" if spec.filter_key else "")
+    return label + (f", {spec.num_demos} demos" if spec.num_demos else "")
+
+
+def file_sha256(path: str | Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def select_demos(data: dict[str, np.ndarray], num_demos: int | None, seed: int) -> dict[str, np.ndarray]:
+    """A seeded random subset of ``num_demos`` demonstrations (all if None), renumbered 0..n-1."""
+    episodes = np.unique(data["episode"])
+    if num_demos is None:
+        return data
+    if num_demos > len(episodes):
+        raise ValueError(f"asked for {num_demos} demonstrations but the dataset has {len(episodes)}")
+    keep = np.sort(np.random.default_rng(seed).choice(episodes, size=num_demos, replace=False))
+    rows = np.isin(data["episode"], keep)
+    out = {k: (v[rows] if isinstance(v, np.ndarray) and len(v) == len(rows) else v) for k, v in data.items()}
+    out["episode"] = np.searchsorted(keep, out["episode"])
+    if "demo_names" in data:
+        out["demo_names"] = [data["demo_names"][i] for i in keep]
+    return out
+
+
+def load_training_data(spec: BasePolicySpec, data_dir: str | Path = "data") -> dict[str, np.ndarray]:
+    data = load_robomimic(spec.dataset_path(data_dir), spec.task, spec.filter_key)
+    return select_demos(data, spec.num_demos, spec.seed)
+
+
+def train_base_policy(spec: BasePolicySpec, data_dir: str | Path = "data", device: str = "auto",
+                      progress: bool = True, callback: Callable[[int, BasePolicy], None] | None = None,
+                      callback_every: int = 1000) -> tuple[BasePolicy, list[float]]:
+    """Behaviour-clone ``spec`` on its data; returns the policy (with ``.metadata``) and the loss curve.
+
+    The metadata (task, the spec, the dataset's SHA-256, demonstrations and samples used) is
+    what :meth:`BasePolicy.save` should write with it: ``policy.save(path, **policy.metadata)``.
+    ``callback(step, policy)`` runs every ``callback_every`` steps, e.g. to evaluate rollouts.
+    """
+    path = spec.dataset_path(data_dir)
+    data = load_training_data(spec, data_dir)
+    policy = spec.build().to(resolve_device(device))
+    losses = train_bc(policy, data["obs"], data["actions"], data["episode"], steps=spec.steps,
+                      batch_size=spec.batch_size, lr=spec.lr, seed=spec.seed, progress=progress,
+                      callback=None if callback is None else lambda step: callback(step, policy),
+                      callback_every=callback_every)
+    policy.metadata = {
+        "task": spec.task, "spec": asdict(spec), "dataset": str(path), "dataset_sha256": file_sha256(path),
+        "demos": int(len(np.unique(data["episode"]))), "samples": int(len(data["obs"])),
+    }
+    return policy, losses
