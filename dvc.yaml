@@ -48,31 +48,40 @@ stages:
             cache: false
 
   base_policies:
-    cmd: python scripts/run_notebook.py notebooks/02_base_policies.py params/02_base_policies.yaml runs/notebooks/02_base_policies.ipynb
-    deps:
-      - notebooks/02_base_policies.py
-      - scripts/run_notebook.py
-      - uarrl/policies
-      - uarrl/experiments/base_policies.py
-      - uarrl/evaluation.py
-      - uarrl/algorithm.py
-      - uarrl/envs/manipulation.py
-      - data/lift_mh.hdf5
-      - data/can_mh.hdf5
-      - data/square_ph.hdf5
-      - data/square_mh.hdf5
-    params:
-      - params/02_base_policies.yaml:
-    outs:
-      - runs/base_policies
-      - runs/notebooks/02_base_policies.ipynb
-      - figures/base_policies.png:
-          cache: false
-      - results/base_policies.csv:
-          cache: false
-    metrics:
-      - results/base_policies.json:
-          cache: false
+    foreach:  # policy -> its dataset (the spec in params/02_base_policies.yaml must name the same)
+      lift-gmm: {data: lift_mh}
+      can-gmm: {data: can_mh}
+      square-gmm: {data: square_ph}
+      lift-mlp: {data: lift_mh}
+      can-diffusion: {data: can_mh}
+      square-diffusion: {data: square_mh}
+    do:
+      cmd: python scripts/run_notebook.py notebooks/02_base_policies.py params/02_base_policies.yaml runs/notebooks/02_base_policies_${key}.ipynb -p name ${key}
+      deps:
+        - notebooks/02_base_policies.py
+        - scripts/run_notebook.py
+        - uarrl/policies
+        - uarrl/experiments/base_policies.py
+        - uarrl/evaluation.py
+        - uarrl/algorithm.py
+        - uarrl/envs/manipulation.py
+        - data/${item.data}.hdf5
+      params:
+        - params/02_base_policies.yaml:
+            - policies.${key}
+            - eval_episodes
+            - eval_seed
+            - curve_points
+            - curve_episodes
+      outs:
+        - runs/base_policies/${key}.pt
+        - runs/base_policies/${key}_rollouts.npz
+        - runs/notebooks/02_base_policies_${key}.ipynb
+        - figures/base_policy_${key}.png:
+            cache: false
+      metrics:
+        - results/base_policies/${key}.json:
+            cache: false
 
   calibration:
     cmd: python scripts/run_notebook.py notebooks/03_uncertainty_calibration.py params/03_uncertainty_calibration.yaml runs/notebooks/03_uncertainty_calibration.ipynb
@@ -82,6 +91,7 @@ stages:
       - uarrl/experiments/calibration.py
       - uarrl/uncertainty.py
       - runs/base_policies
+      - results/base_policies
       - data/lift_mh.hdf5
       - data/can_mh.hdf5
       - data/square_ph.hdf5
@@ -90,7 +100,11 @@ stages:
       - params/03_uncertainty_calibration.yaml:
     outs:
       - runs/notebooks/03_uncertainty_calibration.ipynb
+      - figures/base_policies.png:
+          cache: false
       - figures/uncertainty_calibration.png:
+          cache: false
+      - results/base_policies.csv:
           cache: false
       - results/calibration.csv:
           cache: false

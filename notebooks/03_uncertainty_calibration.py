@@ -28,7 +28,8 @@
 # distance / number of dataset rows on raw observations), shown as `distance-authors`.
 
 # %% tags=["parameters"]
-policies = ["lift-gmm", "can-gmm", "square-gmm", "can-diffusion", "square-diffusion"]
+table_policies = ["lift-gmm", "can-gmm", "square-gmm", "lift-mlp", "can-diffusion", "square-diffusion"]
+policies = ["lift-gmm", "can-gmm", "square-gmm", "can-diffusion", "square-diffusion"]  # to calibrate
 quantile = 0.9  # U = this quantile of U(s) over states of successful base-policy episodes
 seed = 0
 device = "auto"
@@ -36,6 +37,7 @@ data_dir = "../data"
 checkpoints_dir = "../runs/base_policies"
 figures_dir = "../figures"
 results_dir = "../results"
+base_results_dir = "../results/base_policies"  # notebook 02's per-policy summaries
 
 # %%
 import json
@@ -60,7 +62,35 @@ for folder in (figures, results):
     folder.mkdir(parents=True, exist_ok=True)
 
 # %% [markdown]
-# ## 1. U along the evaluation episodes, and on held-out demonstrations
+# ## 1. Where the base policies start
+# Notebook 02 trained and evaluated each base policy; here are all of them against the paper's
+# starting points (black; grey band +-0.15), with 95% Wilson intervals.
+
+# %%
+summaries = {n: json.loads((Path(base_results_dir) / f"{n}.json").read_text()) for n in table_policies}
+base_table = pd.DataFrame([s["row"] for s in summaries.values()], index=list(summaries))
+with atomic_path(results / "base_policies.csv") as tmp:
+    base_table.to_csv(tmp, index=False)
+fig, ax = plt.subplots(figsize=(9, 4))
+x = np.arange(len(base_table))
+ax.bar(x, base_table["success"], color=sns.color_palette()[: len(x)])
+ax.errorbar(x, base_table["success"], fmt="none", ecolor="black", capsize=4,
+            yerr=[base_table["success"] - base_table["ci_low"], base_table["ci_high"] - base_table["success"]])
+for i, s in enumerate(summaries.values()):
+    if s["paper_success"] is not None:
+        ax.fill_between([i - 0.4, i + 0.4], s["paper_success"] - 0.15, s["paper_success"] + 0.15, color="grey",
+                        alpha=0.25, lw=0)
+        ax.plot([i - 0.4, i + 0.4], [s["paper_success"]] * 2, color="black", lw=2)
+ax.set_xticks(x, [f"{n}\n{d}" for n, d in zip(base_table.index, base_table["dataset"])], fontsize=8)
+ax.set(ylim=(0, 1.05), ylabel="success rate", title="base policies: success over "
+       f"{int(base_table['episodes'].iloc[0])} episodes (black: the paper's)")
+fig.tight_layout()
+fig.savefig(figures / "base_policies.png", dpi=110)
+base_table.assign(paper=[s["paper_success"] for s in summaries.values()],
+                  train_s=[s["train_s"] for s in summaries.values()])
+
+# %% [markdown]
+# ## 2. U along the evaluation episodes, and on held-out demonstrations
 # Each base policy comes with the states its evaluation episodes visited. The distance metric
 # is built from exactly the demonstrations the policy was trained on; the demonstrations of the
 # same file that it did not see (the `valid` split) show what U looks like on good behaviour
@@ -104,7 +134,7 @@ table.round(4)
 # action at the start of learning; it falls as tau decays. An AUROC well above 0.5 means the
 # residual's exploration starts where the base policy's failures are.
 #
-# ## 2. Pictures: U on successful vs failed episodes, and along time
+# ## 3. Pictures: U on held-out demonstrations, successful and failed episodes, and along time
 
 # %%
 shown = [(n, m) for n in policies for m in ("distance", "ensemble") if (n, m) in measured]
@@ -130,7 +160,7 @@ fig.tight_layout()
 fig.savefig(figures / "uncertainty_calibration.png", dpi=100)
 
 # %% [markdown]
-# ## 3. U per task, beside the paper's
+# ## 4. U per task, beside the paper's
 # The runs of notebook 04 start tau at the calibrated U. The paper's values are only
 # comparable in the authors' units (`distance-authors`, `ensemble-std`); they also depend on
 # the dataset (its size enters the authors' distance), so ours differ.

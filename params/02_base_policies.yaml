@@ -1,9 +1,15 @@
-# Parameters of notebooks/02_base_policies.py. One spec per base policy
-# (uarrl.experiments.base_policies.BasePolicySpec): dataset ph/mh, optional filter_key and
-# num_demos, behaviour-cloning steps, ensemble size. Chosen with benchmarks/base_policy_sweep.py
-# (evaluation seed 0) to start near the paper's base success; measured here on eval_seed.
+# Parameters of notebooks/02_base_policies.py (the policy `name` comes from the DVC foreach).
+# One spec per base policy (uarrl.experiments.base_policies.BasePolicySpec): dataset ph/mh,
+# optional filter_key and num_demos, behaviour-cloning steps, ensemble size. Chosen with
+# benchmarks/base_policy_sweep.py (evaluation seed 0) to start near the paper's base success;
+# measured on eval_seed.
 policies:
-  lift-gmm: {task: lift, kind: gmm, dataset: mh, steps: 1000}
+  lift-gmm: {task: lift, kind: gmm, dataset: mh, filter_key: train, steps: 1000}
+  can-gmm: {task: can, kind: gmm, dataset: mh, filter_key: train, steps: 4500}
+  square-gmm: {task: square, kind: gmm, dataset: ph, filter_key: train, steps: 4000}
+  lift-mlp: {task: lift, kind: mlp, dataset: mh, filter_key: train, steps: 2000}
+  can-diffusion: {task: can, kind: diffusion, dataset: mh, filter_key: train, steps: 10000, ensemble: 5}
+  square-diffusion: {task: square, kind: diffusion, dataset: mh, filter_key: train, steps: 10000, ensemble: 5}
 eval_episodes: 50
 eval_seed: 1
 curve_points: 0

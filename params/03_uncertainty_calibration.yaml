@@ -4,3 +4,4 @@ policies: [lift-gmm, can-gmm, square-gmm, can-diffusion, square-diffusion]
 quantile: 0.9
 seed: 0
 device: auto
+table_policies: [lift-gmm, can-gmm, square-gmm, lift-mlp, can-diffusion, square-diffusion]

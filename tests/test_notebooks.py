@@ -84,22 +84,32 @@ def test_base_policy_and_calibration_notebooks_run_with_tiny_parameters(tmp_path
                 '"lift-diffusion": {"task": "lift", "kind": "diffusion", "dataset": "mh", "steps": 4, '
                 '"ensemble": 2, "policy_kwargs": {"hidden_sizes": [8]}}}')
     dirs = [("data_dir", tmp_path / "data"), ("checkpoints_dir", tmp_path / "ckpt"),
-            ("figures_dir", tmp_path / "figures"), ("results_dir", tmp_path / "results")]
+            ("figures_dir", tmp_path / "figures")]
+    for name in ("lift-gmm", "lift-diffusion"):
+        result = run_notebook("notebooks/02_base_policies.py", ROOT / "params" / "02_base_policies.yaml",
+                              tmp_path / f"02_{name}.ipynb", ("name", name), ("policies", policies),
+                              ("eval_episodes", 2), ("workers", 1), ("curve_points", 2), ("curve_episodes", 1),
+                              ("device", "cpu"), ("results_dir", tmp_path / "results" / "base"), *dirs)
+        assert result.returncode == 0, result.stderr[-3000:]
+        summary = json.loads((tmp_path / "results" / "base" / f"{name}.json").read_text())
+        assert [c["step"] for c in summary["curve"]] == [2, 4]
+        assert summary["row"]["episodes"] == 2 and summary["row"]["ci_low"] <= summary["row"]["success"]
+    assert sorted(p.name for p in (tmp_path / "ckpt").iterdir()) == [
+        "lift-diffusion.pt", "lift-diffusion_rollouts.npz", "lift-gmm.pt", "lift-gmm_rollouts.npz"]
+    assert sorted(p.name for p in (tmp_path / "figures").iterdir()) == ["base_policy_lift-diffusion.png",
+                                                                       "base_policy_lift-gmm.png"]
     result = run_notebook("notebooks/02_base_policies.py", ROOT / "params" / "02_base_policies.yaml",
-                          tmp_path / "02.ipynb", ("policies", policies), ("eval_episodes", 2), ("workers", 1),
-                          ("curve_points", 2), ("curve_episodes", 1), ("device", "cpu"), *dirs)
+                          tmp_path / "02_bad.ipynb", ("name", "lift-vae"), ("policies", policies), *dirs)
+    assert result.returncode != 0 and "no base policy named 'lift-vae'" in result.stderr
+    result = run_notebook("notebooks/03_uncertainty_calibration.py",
+                          ROOT / "params" / "03_uncertainty_calibration.yaml", tmp_path / "03.ipynb",
+                          ("policies", "[lift-gmm, lift-diffusion]"), ("table_policies", "[lift-gmm, lift-diffusion]"),
+                          ("device", "cpu"), ("results_dir", tmp_path / "results"),
+                          ("base_results_dir", tmp_path / "results" / "base"), *dirs)
     assert result.returncode == 0, result.stderr[-3000:]
     table = (tmp_path / "results" / "base_policies.csv").read_text().splitlines()
     assert table[0] == "task,policy,dataset,episodes,success,ci_low,ci_high"
     assert [line.split(",")[:2] for line in table[1:]] == [["lift", "gmm"], ["lift", "diffusion"]]
-    assert sorted(p.name for p in (tmp_path / "ckpt").iterdir()) == [
-        "lift-diffusion.pt", "lift-diffusion_rollouts.npz", "lift-gmm.pt", "lift-gmm_rollouts.npz"]
-    assert sorted(p.name for p in (tmp_path / "figures").iterdir()) == ["base_policies.png",
-                                                                       "base_policies_training.png"]
-    result = run_notebook("notebooks/03_uncertainty_calibration.py",
-                          ROOT / "params" / "03_uncertainty_calibration.yaml", tmp_path / "03.ipynb",
-                          ("policies", "[lift-gmm, lift-diffusion]"), ("device", "cpu"), *dirs)
-    assert result.returncode == 0, result.stderr[-3000:]
     calibration = json.loads((tmp_path / "results" / "calibration.json").read_text())
     assert sorted(calibration["U"]["lift-diffusion"]) == ["distance", "distance-authors", "ensemble", "ensemble-std"]
     assert sorted(calibration["U"]["lift-gmm"]) == ["distance", "distance-authors"]

@@ -208,3 +208,46 @@ def test_sequence_starts_and_their_errors():
         sequence_starts(np.array([0, 0, 1, 1, 0, 0]), 2)
     with pytest.raises(ValueError, match="recurrent; pass episode"):
         train_bc(build("gmm_rnn"), np.zeros((20, OBS)), np.zeros((20, ACT)), progress=False)
+
+
+def params_of(policy):
+    return [p.detach().clone() for p in policy.parameters()]
+
+
+def test_weight_average_follows_its_decay(data):
+    plain = build("diffusion")
+    fit(plain, data, steps=6, ema_decay=0)
+    last = build("diffusion")
+    fit(last, data, steps=6, ema_decay=1e-12)  # average of weight 1 on the newest weights: the last iterate
+    first = build("diffusion")
+    fit(first, data, steps=1, ema_decay=0)
+    frozen = build("diffusion")
+    fit(frozen, data, steps=6, ema_decay=1.0)  # decay 1 keeps the first average: the weights after step 1
+    averaged = build("diffusion")
+    fit(averaged, data, steps=6)  # the class default, 0.999
+    for a, b in zip(params_of(plain), params_of(last)):
+        torch.testing.assert_close(a, b)
+    for a, b in zip(params_of(first), params_of(frozen)):
+        torch.testing.assert_close(a, b)
+    assert any(not torch.allclose(a, b) for a, b in zip(params_of(plain), params_of(averaged)))
+    torch.testing.assert_close(averaged.obs_mean, plain.obs_mean)  # the normaliser is not averaged
+    assert DiffusionPolicy.bc_ema_decay == 0.999 and GMMRNNPolicy.bc_ema_decay is None
+
+
+def test_callbacks_see_the_averaged_weights_and_training_continues_from_its_own(data):
+    seen = []
+    watched = build("diffusion")
+    fit(watched, data, steps=3, ema_decay=1.0, callback=lambda step: seen.append(params_of(watched)),
+        callback_every=3)
+    first = build("diffusion")
+    fit(first, data, steps=1, ema_decay=0)
+    for a, b in zip(seen[0], params_of(first)):  # decay 1: the average is the weights after step 1
+        torch.testing.assert_close(a, b)
+    with_callback = build("diffusion")
+    fit(with_callback, data, steps=6, ema_decay=0.5, callback=lambda step: None, callback_every=2)
+    without = build("diffusion")
+    fit(without, data, steps=6, ema_decay=0.5)
+    for a, b in zip(params_of(with_callback), params_of(without)):  # training resumed from its own weights
+        torch.testing.assert_close(a, b)
+    with pytest.raises(ValueError, match="ema_decay"):
+        fit(build("diffusion"), data, steps=1, ema_decay=1.5)

@@ -45,6 +45,7 @@ class BasePolicySpec:
     ensemble: int = 1  # > 1: that many independently seeded members (Eq. 4); member 0 acts
     batch_size: int | None = None  # None: the kind's own default
     lr: float | None = None
+    ema_decay: float | None = None  # None: the kind's own (diffusion 0.999, others none)
     policy_kwargs: dict = field(default_factory=dict)  # e.g. hidden_sizes
     seed: int = 0
 
@@ -135,7 +136,8 @@ def train_base_policy(spec: BasePolicySpec, data_dir: str | Path = "data", devic
     data = load_training_data(spec, data_dir)
     policy = spec.build().to(resolve_device(device))
     losses = train_bc(policy, data["obs"], data["actions"], data["episode"], steps=spec.steps,
-                      batch_size=spec.batch_size, lr=spec.lr, seed=spec.seed, progress=progress,
+                      batch_size=spec.batch_size, lr=spec.lr, ema_decay=spec.ema_decay, seed=spec.seed,
+                      progress=progress,
                       callback=None if callback is None else lambda step: callback(step, policy),
                       callback_every=callback_every)
     policy.metadata = {

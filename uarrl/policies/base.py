@@ -23,6 +23,7 @@ from uarrl.utils import check_obs
 class BasePolicy(nn.Module):
     seq_len: int | None = None  # recurrent policies: length of the training windows
     bc_lr, bc_batch_size = 1e-3, 256  # behaviour-cloning defaults; subclasses use their paper's
+    bc_ema_decay: float | None = None  # train_bc keeps a moving average of the weights when set
 
     def __init__(self, obs_dim: int, act_dim: int):
         super().__init__()

@@ -6,6 +6,11 @@ demonstration; windows that would cross the end of a demonstration are skipped r
 padded, so every window is real data (each step still lies in some window; only the last
 ``seq_len - 1`` steps of a demonstration never start one).
 
+A policy whose class sets ``bc_ema_decay`` (the diffusion policy, as diffusion policies are
+trained) keeps an exponential moving average of its weights, ``w_ema <- d w_ema + (1 - d) w``
+after every step, and ends with those weights: the averaged weights denoise far more stably than
+the last iterate. Callbacks see the averaged weights too.
+
 An :class:`~uarrl.policies.Ensemble` trains all its members side by side, member i with
 its own optimiser and its own minibatches (seed ``seed + i``), so that a callback sees the
 whole ensemble after the same number of steps.
@@ -13,10 +18,12 @@ whole ensemble after the same number of steps.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from typing import Callable
 
 import numpy as np
 import torch
+from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 
 from uarrl.policies.base import BasePolicy
 from uarrl.policies.ensemble import Ensemble
@@ -46,14 +53,38 @@ def minibatches(obs: torch.Tensor, actions: torch.Tensor, starts: torch.Tensor, 
         yield obs[idx], actions[idx]
 
 
+def _copy_parameters(source: torch.nn.Module, target: torch.nn.Module) -> None:
+    """Parameters only: the observation normaliser (a buffer) stays the target's own."""
+    with torch.no_grad():
+        for p_source, p_target in zip(source.parameters(), target.parameters()):
+            p_target.copy_(p_source)
+
+
+@contextmanager
+def _averaged_weights(learners):
+    """Inside the block the members carry their moving-average weights; after it, their own."""
+    saved = [(member, [p.detach().clone() for p in member.parameters()]) for member, _, _, ema in learners if ema]
+    for member, _, _, ema in learners:
+        if ema is not None:
+            _copy_parameters(ema.module, member)
+    try:
+        yield
+    finally:
+        for member, params in saved:
+            with torch.no_grad():
+                for p, value in zip(member.parameters(), params):
+                    p.copy_(value)
+
+
 def train_bc(policy: BasePolicy, obs: np.ndarray, actions: np.ndarray, episode: np.ndarray | None = None,
              steps: int = 5000, batch_size: int | None = None, lr: float | None = None, seed: int = 0,
              progress: bool = True, callback: Callable[[int], None] | None = None,
-             callback_every: int = 1000) -> list[float]:
+             callback_every: int = 1000, ema_decay: float | None = None) -> list[float]:
     """Minibatch Adam on ``policy.loss``; returns the loss curve (one value per step).
 
     ``episode`` (the demonstration index of each row) is needed by recurrent policies.
-    ``batch_size`` and ``lr`` default to each policy's own (``bc_batch_size``, ``bc_lr``).
+    ``batch_size``, ``lr`` and ``ema_decay`` default to each policy's own (``bc_batch_size``,
+    ``bc_lr``, ``bc_ema_decay``; ``ema_decay=0`` turns the average off).
     ``callback(step)`` runs every ``callback_every`` steps with the policy in eval mode,
     e.g. to evaluate rollouts. Random draws inside a loss (diffusion noise) come from
     torch's global generator, seeded with ``seed`` while training and restored afterwards,
@@ -88,7 +119,11 @@ def train_bc(policy: BasePolicy, obs: np.ndarray, actions: np.ndarray, episode: 
             starts = torch.as_tensor(sequence_starts(np.asarray(episode), member.seq_len), device=device)
         size = batch_size if batch_size is not None else member.bc_batch_size
         opt = torch.optim.Adam(member.parameters(), lr=lr if lr is not None else member.bc_lr)
-        learners.append((member, opt, minibatches(obs_t, act_t, starts, member.seq_len, size, seed + i)))
+        decay = ema_decay if ema_decay is not None else member.bc_ema_decay
+        if decay is not None and not 0.0 <= decay <= 1.0:
+            raise ValueError(f"train_bc: ema_decay must lie in [0, 1], got {decay}")
+        ema = AveragedModel(member, multi_avg_fn=get_ema_multi_avg_fn(decay)) if decay else None
+        learners.append((member, opt, minibatches(obs_t, act_t, starts, member.seq_len, size, seed + i), ema))
     policy.set_normalizer(obs)
     losses = []
     with torch.random.fork_rng(devices=[device] if device.type == "cuda" else []):
@@ -97,7 +132,7 @@ def train_bc(policy: BasePolicy, obs: np.ndarray, actions: np.ndarray, episode: 
         for step in progress_bar(iterable=range(1, steps + 1), desc="behaviour cloning", disable=not progress,
                                  mininterval=5.0):
             step_losses = []
-            for member, opt, batches in learners:
+            for member, opt, batches, ema in learners:
                 loss = member.loss(*next(batches))
                 if not torch.isfinite(loss):
                     name = type(member).__name__
@@ -105,11 +140,17 @@ def train_bc(policy: BasePolicy, obs: np.ndarray, actions: np.ndarray, episode: 
                 opt.zero_grad(set_to_none=True)
                 loss.backward()
                 opt.step()
+                if ema is not None:
+                    ema.update_parameters(member)
                 step_losses.append(loss.item())
             losses.append(float(np.mean(step_losses)))
             if callback is not None and step % callback_every == 0:
                 policy.eval()
-                callback(step)
+                with _averaged_weights(learners):
+                    callback(step)
                 policy.train()
         policy.eval()
+        for member, _, _, ema in learners:
+            if ema is not None:
+                _copy_parameters(ema.module, member)
     return losses

@@ -40,6 +40,7 @@ def step_embedding(k: torch.Tensor, dim: int) -> torch.Tensor:
 
 class DiffusionPolicy(BasePolicy):
     bc_lr, bc_batch_size = 1e-4, 256  # DPPO's pretraining
+    bc_ema_decay = 0.999  # diffusion policies are evaluated with averaged weights (DPPO, Chi et al.)
 
     def __init__(self, obs_dim: int, act_dim: int, hidden_sizes: tuple[int, ...] = (512, 512, 512),
                  denoising_steps: int = 20, step_dim: int = 16):
