@@ -52,7 +52,7 @@ stages:
       lift-gmm: {data: lift_mh}
       can-gmm: {data: can_mh}
       square-gmm: {data: square_ph}
-      lift-mlp: {data: lift_mh}
+      lift-mlp: {data: lift_ph}
       can-diffusion: {data: can_mh}
       square-diffusion: {data: square_mh}
     do:

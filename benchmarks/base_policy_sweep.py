@@ -29,6 +29,7 @@ p.add_argument("--num-demos", type=int)
 p.add_argument("--ensemble", type=int, default=1)
 p.add_argument("--hidden", type=int, nargs="*")
 p.add_argument("--lr", type=float)
+p.add_argument("--ema-decay", type=float)
 p.add_argument("--episodes", type=int, default=30)
 p.add_argument("--threads", type=int, default=2)
 p.add_argument("--out")
@@ -50,6 +51,7 @@ if __name__ == "__main__":  # the evaluation workers are spawned processes
     torch.set_num_threads(args.threads)
     spec = BasePolicySpec(task=args.task, kind=args.kind, dataset=args.dataset, steps=args.steps,
                           filter_key=args.filter_key, num_demos=args.num_demos, ensemble=args.ensemble, lr=args.lr,
+                          ema_decay=args.ema_decay,
                           policy_kwargs={"hidden_sizes": args.hidden} if args.hidden else {})
     start, curve = time.time(), []
     train_base_policy(spec, progress=False, callback=report, callback_every=args.every)

@@ -5,14 +5,14 @@
 # measured on eval_seed.
 policies:
   lift-gmm: {task: lift, kind: gmm, dataset: mh, filter_key: train, steps: 1000}
-  can-gmm: {task: can, kind: gmm, dataset: mh, filter_key: train, steps: 4500}
-  square-gmm: {task: square, kind: gmm, dataset: ph, filter_key: train, steps: 4000}
-  lift-mlp: {task: lift, kind: mlp, dataset: mh, filter_key: train, steps: 2000}
-  can-diffusion: {task: can, kind: diffusion, dataset: mh, filter_key: train, steps: 10000, ensemble: 5}
-  square-diffusion: {task: square, kind: diffusion, dataset: mh, filter_key: train, steps: 10000, ensemble: 5}
+  can-gmm: {task: can, kind: gmm, dataset: mh, filter_key: train, steps: 3900}
+  square-gmm: {task: square, kind: gmm, dataset: ph, filter_key: train, steps: 5000, lr: 0.001}
+  lift-mlp: {task: lift, kind: mlp, dataset: ph, filter_key: train, steps: 1500}
+  can-diffusion: {task: can, kind: diffusion, dataset: mh, filter_key: train, steps: 7500, ensemble: 5}
+  square-diffusion: {task: square, kind: diffusion, dataset: mh, filter_key: train, steps: 5000, ensemble: 5}
 eval_episodes: 50
 eval_seed: 1
-curve_points: 0
+curve_points: 4
 curve_episodes: 10
 workers: 2
 device: auto
