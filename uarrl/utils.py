@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import random
 
@@ -31,6 +32,21 @@ def check_obs(obs: np.ndarray, obs_dim: int, who: str) -> np.ndarray:
     if not np.isfinite(obs).all():
         raise ValueError(f"{who}: observation contains NaN or inf")
     return obs
+
+
+def from_params(cls, params, who: str):
+    """``cls(**params)`` for a dataclass, with one clear error naming ``who`` for a non-mapping,
+    unknown settings or missing ones (a params-file entry, not a stack trace)."""
+    if not isinstance(params, dict):
+        raise ValueError(f"{who}: expected a mapping of settings, got {params!r}")
+    known = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(params) - known)
+    if unknown:
+        raise ValueError(f"{who}: unknown settings {unknown}; known: {sorted(known)}")
+    try:
+        return cls(**params)
+    except TypeError as err:
+        raise ValueError(f"{who}: {err}") from None
 
 
 def progress_bar(**kwargs):

@@ -11,7 +11,7 @@ specs used for the results.
 from __future__ import annotations
 
 import hashlib
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Callable
 
@@ -22,7 +22,7 @@ from uarrl.datasets import load_robomimic
 from uarrl.envs.manipulation import TASKS, obs_dim
 from uarrl.policies import DiffusionPolicy, Ensemble, GMMRNNPolicy, MLPPolicy, train_bc
 from uarrl.policies.base import BasePolicy
-from uarrl.utils import resolve_device
+from uarrl.utils import from_params, resolve_device
 
 KINDS = {"gmm": GMMRNNPolicy, "diffusion": DiffusionPolicy, "mlp": MLPPolicy}
 ACT_DIM = 7
@@ -65,16 +65,7 @@ class BasePolicySpec:
     @classmethod
     def from_params(cls, name: str, params: dict) -> "BasePolicySpec":
         """A spec from a params-file entry; unknown or missing keys give one clear error."""
-        known = {f.name for f in fields(cls)}
-        if not isinstance(params, dict):
-            raise ValueError(f"base policy {name!r}: expected a mapping of settings, got {params!r}")
-        unknown = sorted(set(params) - known)
-        if unknown:
-            raise ValueError(f"base policy {name!r}: unknown settings {unknown}; known: {sorted(known)}")
-        try:
-            return cls(**params)
-        except TypeError as err:
-            raise ValueError(f"base policy {name!r}: {err}") from None
+        return from_params(cls, params, f"base policy {name!r}")
 
     def dataset_path(self, data_dir: str | Path = "data") -> Path:
         return Path(data_dir) / f"{self.task}_{self.dataset}.hdf5"

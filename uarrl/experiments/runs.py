@@ -26,6 +26,7 @@ from uarrl.experiments.calibration import make_metric
 from uarrl.io import atomic_path
 from uarrl.policies import load_policy
 from uarrl.schedules import Constant, ExponentialDecay
+from uarrl.utils import from_params
 
 METHODS = ("ours", "rpl")
 COLUMNS = ["task", "base", "method", "metric", "seed", "step", "success_rate", "base_action_fraction", "tau"]
@@ -64,14 +65,7 @@ class RunSpec:
 
     @classmethod
     def from_params(cls, params: dict) -> "RunSpec":
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(params) - known)
-        if unknown:
-            raise ValueError(f"run spec: unknown settings {unknown}; known: {sorted(known)}")
-        try:
-            return cls(**params)
-        except TypeError as err:
-            raise ValueError(f"run spec: {err}") from None
+        return from_params(cls, params, "run spec")
 
     @property
     def run_id(self) -> str:
