@@ -1,6 +1,11 @@
 # `dvc repro` regenerates every result and figure. Each stage runs a notebook's jupytext
-# source with papermill (scripts/run_notebook.py), parameterised from its params file; the
-# executed notebook is a DVC output, the small result tables and the figures are committed.
+# source with papermill (scripts/run_notebook.py), parameterised from its params file and the
+# budget profile in params/profile.yaml; the executed notebook is a DVC output, the small
+# result tables and the figures are committed. Every profile has its own folders
+# (uarrl/experiments/layout.py): data/<profile>, runs/<profile>, results/<profile>, figures/<profile>.
+vars:
+  - params/profile.yaml
+
 stages:
   quickstart:
     cmd: python scripts/run_notebook.py notebooks/00_quickstart.py params/00_quickstart.yaml runs/notebooks/00_quickstart.ipynb
@@ -27,7 +32,7 @@ stages:
   demonstrations:
     foreach: [lift, can, square]
     do:
-      cmd: python scripts/run_notebook.py notebooks/01_demonstrations.py params/01_demonstrations.yaml runs/notebooks/01_demonstrations_${item}.ipynb -p task ${item}
+      cmd: python scripts/run_notebook.py notebooks/01_demonstrations.py params/01_demonstrations.yaml runs/${profile}/notebooks/01_demonstrations_${item}.ipynb -p task ${item}
       deps:
         - notebooks/01_demonstrations.py
         - scripts/run_notebook.py
@@ -36,15 +41,17 @@ stages:
         - uarrl/datasets
         - uarrl/envs/manipulation.py
       params:
+        - params/profile.yaml:
+            - profile
         - params/01_demonstrations.yaml:
       outs:
-        - data/${item}_ph.hdf5
-        - data/${item}_mh.hdf5
-        - runs/notebooks/01_demonstrations_${item}.ipynb
-        - figures/demonstrations_${item}.png:
+        - data/${profile}/${item}_ph.hdf5
+        - data/${profile}/${item}_mh.hdf5
+        - runs/${profile}/notebooks/01_demonstrations_${item}.ipynb
+        - figures/${profile}/demonstrations_${item}.png:
             cache: false
       metrics:
-        - results/demonstrations_${item}.json:
+        - results/${profile}/demonstrations_${item}.json:
             cache: false
 
   base_policies:
@@ -56,7 +63,7 @@ stages:
       can-diffusion: {data: can_mh}
       square-diffusion: {data: square_mh}
     do:
-      cmd: python scripts/run_notebook.py notebooks/02_base_policies.py params/02_base_policies.yaml runs/notebooks/02_base_policies_${key}.ipynb -p name ${key}
+      cmd: python scripts/run_notebook.py notebooks/02_base_policies.py params/02_base_policies.yaml runs/${profile}/notebooks/02_base_policies_${key}.ipynb -p name ${key}
       deps:
         - notebooks/02_base_policies.py
         - scripts/run_notebook.py
@@ -65,49 +72,175 @@ stages:
         - uarrl/evaluation.py
         - uarrl/algorithm.py
         - uarrl/envs/manipulation.py
-        - data/${item.data}.hdf5
+        - data/${profile}/${item.data}.hdf5
       params:
+        - params/profile.yaml:
+            - profile
         - params/02_base_policies.yaml:
             - policies.${key}
             - eval_episodes
             - eval_seed
             - curve_points
             - curve_episodes
+            - profiles
       outs:
-        - runs/base_policies/${key}.pt
-        - runs/base_policies/${key}_rollouts.npz
-        - runs/notebooks/02_base_policies_${key}.ipynb
-        - figures/base_policy_${key}.png:
+        - runs/${profile}/base_policies/${key}.pt
+        - runs/${profile}/base_policies/${key}_rollouts.npz
+        - runs/${profile}/notebooks/02_base_policies_${key}.ipynb
+        - figures/${profile}/base_policy_${key}.png:
             cache: false
       metrics:
-        - results/base_policies/${key}.json:
+        - results/${profile}/base_policies/${key}.json:
             cache: false
 
   calibration:
-    cmd: python scripts/run_notebook.py notebooks/03_uncertainty_calibration.py params/03_uncertainty_calibration.yaml runs/notebooks/03_uncertainty_calibration.ipynb
+    cmd: python scripts/run_notebook.py notebooks/03_uncertainty_calibration.py params/03_uncertainty_calibration.yaml runs/${profile}/notebooks/03_uncertainty_calibration.ipynb
     deps:
       - notebooks/03_uncertainty_calibration.py
       - scripts/run_notebook.py
       - uarrl/experiments/calibration.py
       - uarrl/uncertainty.py
-      - runs/base_policies
-      - results/base_policies
-      - data/lift_mh.hdf5
-      - data/can_mh.hdf5
-      - data/square_ph.hdf5
-      - data/square_mh.hdf5
+      - runs/${profile}/base_policies
+      - results/${profile}/base_policies
+      - data/${profile}/lift_mh.hdf5
+      - data/${profile}/can_mh.hdf5
+      - data/${profile}/square_ph.hdf5
+      - data/${profile}/square_mh.hdf5
     params:
+      - params/profile.yaml:
+          - profile
       - params/03_uncertainty_calibration.yaml:
     outs:
-      - runs/notebooks/03_uncertainty_calibration.ipynb
-      - figures/base_policies.png:
+      - runs/${profile}/notebooks/03_uncertainty_calibration.ipynb
+      - figures/${profile}/base_policies.png:
           cache: false
-      - figures/uncertainty_calibration.png:
+      - figures/${profile}/uncertainty_calibration.png:
           cache: false
-      - results/base_policies.csv:
+      - results/${profile}/base_policies.csv:
           cache: false
-      - results/calibration.csv:
+      - results/${profile}/calibration.csv:
           cache: false
     metrics:
-      - results/calibration.json:
+      - results/${profile}/calibration.json:
+          cache: false
+
+  runs:
+    foreach:  # cell (base policy, method, condition) -> one run per seed of the profile
+      lift-gmm_ours-distance: {base: lift-gmm, method: ours-distance, condition: default}
+      lift-gmm_rpl: {base: lift-gmm, method: rpl, condition: default}
+      can-gmm_ours-distance: {base: can-gmm, method: ours-distance, condition: default}
+      can-gmm_rpl: {base: can-gmm, method: rpl, condition: default}
+      square-gmm_ours-distance: {base: square-gmm, method: ours-distance, condition: default}
+      square-gmm_rpl: {base: square-gmm, method: rpl, condition: default}
+      lift-gmm_rpl_residual-critic: {base: lift-gmm, method: rpl, condition: residual-critic}
+      lift-mlp_rpl: {base: lift-mlp, method: rpl, condition: default}
+      lift-mlp_rpl_residual-critic: {base: lift-mlp, method: rpl, condition: residual-critic}
+      lift-gmm_ours-distance_tau-minimum: {base: lift-gmm, method: ours-distance, condition: tau-minimum}
+      lift-gmm_ours-distance_tau-constant: {base: lift-gmm, method: ours-distance, condition: tau-constant}
+      lift-gmm_ours-distance_decay-fast: {base: lift-gmm, method: ours-distance, condition: decay-fast}
+      lift-gmm_ours-distance_decay-slow: {base: lift-gmm, method: ours-distance, condition: decay-slow}
+    do:
+      cmd: python scripts/run_notebook.py notebooks/04_residual_rl.py params/04_residual_rl.yaml runs/${profile}/notebooks/04_${key}.ipynb -p base ${item.base} -p method ${item.method} -p condition ${item.condition}
+      deps:
+        - notebooks/04_residual_rl.py
+        - scripts/run_notebook.py
+        - uarrl/algorithm.py
+        - uarrl/agent.py
+        - uarrl/buffer.py
+        - uarrl/gating.py
+        - uarrl/schedules.py
+        - uarrl/uncertainty.py
+        - uarrl/experiments/runs.py
+        - runs/${profile}/base_policies/${item.base}.pt
+        - results/${profile}/calibration.json
+      params:
+        - params/profile.yaml:
+            - profile
+        - params/04_residual_rl.yaml:
+      outs:
+        - runs/${profile}/notebooks/04_${key}.ipynb
+        - results/${profile}/runs/${key}:
+            cache: false
+        - figures/${profile}/runs/${key}.png:
+            cache: false
+        - figures/${profile}/runs/${key}.pdf:
+            cache: false
+
+  critic_ablation:
+    cmd: python scripts/run_notebook.py notebooks/05_critic_ablation.py params/05_critic_ablation.yaml runs/${profile}/notebooks/05_critic_ablation.ipynb
+    deps:
+      - notebooks/05_critic_ablation.py
+      - scripts/run_notebook.py
+      - uarrl/plotting.py
+      - uarrl/experiments/results.py
+      - results/${profile}/runs/lift-gmm_rpl
+      - results/${profile}/runs/lift-gmm_rpl_residual-critic
+      - results/${profile}/runs/lift-mlp_rpl
+      - results/${profile}/runs/lift-mlp_rpl_residual-critic
+    params:
+      - params/profile.yaml:
+          - profile
+      - params/05_critic_ablation.yaml:
+    outs:
+      - runs/${profile}/notebooks/05_critic_ablation.ipynb
+      - figures/${profile}/critic_ablation.png:
+          cache: false
+      - figures/${profile}/critic_ablation.pdf:
+          cache: false
+      - results/${profile}/critic_ablation.csv:
+          cache: false
+
+  threshold_ablations:
+    cmd: python scripts/run_notebook.py notebooks/07_threshold_ablations.py params/07_threshold_ablations.yaml runs/${profile}/notebooks/07_threshold_ablations.ipynb
+    deps:
+      - notebooks/07_threshold_ablations.py
+      - scripts/run_notebook.py
+      - uarrl/plotting.py
+      - uarrl/experiments/results.py
+      - results/${profile}/runs/lift-gmm_ours-distance
+      - results/${profile}/runs/lift-gmm_ours-distance_tau-minimum
+      - results/${profile}/runs/lift-gmm_ours-distance_tau-constant
+      - results/${profile}/runs/lift-gmm_ours-distance_decay-fast
+      - results/${profile}/runs/lift-gmm_ours-distance_decay-slow
+    params:
+      - params/profile.yaml:
+          - profile
+      - params/07_threshold_ablations.yaml:
+    outs:
+      - runs/${profile}/notebooks/07_threshold_ablations.ipynb
+      - figures/${profile}/threshold_strategies.png:
+          cache: false
+      - figures/${profile}/threshold_strategies.pdf:
+          cache: false
+      - figures/${profile}/decay_rates.png:
+          cache: false
+      - figures/${profile}/decay_rates.pdf:
+          cache: false
+      - results/${profile}/threshold_ablations.csv:
+          cache: false
+
+  figures:
+    cmd: python scripts/run_notebook.py notebooks/09_figures.py params/09_figures.yaml runs/${profile}/notebooks/09_figures.ipynb
+    deps:
+      - notebooks/09_figures.py
+      - scripts/run_notebook.py
+      - uarrl/plotting.py
+      - uarrl/experiments/results.py
+      - results/${profile}/runs/lift-gmm_ours-distance
+      - results/${profile}/runs/lift-gmm_rpl
+      - results/${profile}/runs/can-gmm_ours-distance
+      - results/${profile}/runs/can-gmm_rpl
+      - results/${profile}/runs/square-gmm_ours-distance
+      - results/${profile}/runs/square-gmm_rpl
+    params:
+      - params/profile.yaml:
+          - profile
+      - params/09_figures.yaml:
+    outs:
+      - runs/${profile}/notebooks/09_figures.ipynb
+      - figures/${profile}/gmm_success.png:
+          cache: false
+      - figures/${profile}/gmm_success.pdf:
+          cache: false
+      - results/${profile}/summary.csv:
           cache: false

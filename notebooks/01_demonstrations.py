@@ -29,9 +29,8 @@ num_ph = 200  # proficient demonstrations
 num_mh = 300  # multi-operator demonstrations (an equal share for each of the 6 operators)
 seed = 0
 workers = 2  # worker processes collecting episodes
-data_dir = "../data"
-figures_dir = "../figures"
-results_dir = "../results"
+profile = "quick"  # budget profile (params/profile.yaml): its folders hold every file
+root = ".."  # the project root, seen from notebooks/
 
 # %%
 import json
@@ -44,9 +43,11 @@ import seaborn as sns
 
 from uarrl.datasets import load_robomimic
 from uarrl.datasets.generate import generate
+from uarrl.experiments.layout import Layout
 
 sns.set_theme(style="whitegrid")
-data, figures, results = Path(data_dir), Path(figures_dir), Path(results_dir)
+layout = Layout(profile, root)
+data, figures, results = layout.data, layout.figures, layout.results
 for folder in (data, figures, results):
     folder.mkdir(parents=True, exist_ok=True)
 

@@ -37,10 +37,8 @@ curve_points = 0  # rollout evaluations during training (evenly spaced), of curv
 curve_episodes = 10
 workers = 2  # evaluation worker processes
 device = "auto"
-data_dir = "../data"
-checkpoints_dir = "../runs/base_policies"
-figures_dir = "../figures"
-results_dir = "../results/base_policies"
+profile = "quick"  # budget profile (params/profile.yaml): its folders hold every file
+root = ".."  # the project root, seen from notebooks/
 
 # %%
 import json
@@ -54,10 +52,12 @@ import seaborn as sns
 
 from uarrl.evaluation import rollouts, save_rollouts, success_interval
 from uarrl.experiments.base_policies import PAPER_BASE_SUCCESS, BasePolicySpec, dataset_label, train_base_policy
+from uarrl.experiments.layout import Layout
 from uarrl.io import atomic_path
 
 sns.set_theme(style="whitegrid")
-checkpoints, figures, results = Path(checkpoints_dir), Path(figures_dir), Path(results_dir)
+layout = Layout(profile, root)
+checkpoints, figures, results = layout.base_policies, layout.figures, layout.results / "base_policies"
 for folder in (checkpoints, figures, results):
     folder.mkdir(parents=True, exist_ok=True)
 if name not in policies:
@@ -88,7 +88,7 @@ def during(step, policy):
 
 start = time.perf_counter()
 every = max(spec.steps // curve_points, 1) if curve_points else spec.steps + 1
-policy, losses = train_base_policy(spec, data_dir, device=device, callback=during, callback_every=every)
+policy, losses = train_base_policy(spec, layout.data, device=device, callback=during, callback_every=every)
 train_s = time.perf_counter() - start - sum(eval_time)
 policy.save(checkpoints / f"{name}.pt", **policy.metadata)
 print(f"trained in {train_s:.0f} s on {policy.metadata['demos']} demonstrations ({policy.metadata['samples']} samples)")

@@ -33,11 +33,8 @@ policies = ["lift-gmm", "can-gmm", "square-gmm", "can-diffusion", "square-diffus
 quantile = 0.9  # U = this quantile of U(s) over states of successful base-policy episodes
 seed = 0
 device = "auto"
-data_dir = "../data"
-checkpoints_dir = "../runs/base_policies"
-figures_dir = "../figures"
-results_dir = "../results"
-base_results_dir = "../results/base_policies"  # notebook 02's per-policy summaries
+profile = "quick"  # budget profile (params/profile.yaml): its folders hold every file
+root = ".."  # the project root, seen from notebooks/
 
 # %%
 import json
@@ -51,13 +48,15 @@ import seaborn as sns
 from uarrl.datasets import load_robomimic
 from uarrl.evaluation import load_rollouts
 from uarrl.experiments.base_policies import BasePolicySpec, load_training_data
+from uarrl.experiments.layout import Layout
 from uarrl.experiments.calibration import (PAPER_U, along_episodes, make_metric, separation,
                                            threshold_from_rollouts)
 from uarrl.io import atomic_path
 from uarrl.policies import Ensemble, load_policy
 
 sns.set_theme(style="whitegrid")
-checkpoints, figures, results = Path(checkpoints_dir), Path(figures_dir), Path(results_dir)
+layout = Layout(profile, root)
+checkpoints, figures, results = layout.base_policies, layout.figures, layout.results
 for folder in (figures, results):
     folder.mkdir(parents=True, exist_ok=True)
 
@@ -67,7 +66,7 @@ for folder in (figures, results):
 # starting points (black; grey band +-0.15), with 95% Wilson intervals.
 
 # %%
-summaries = {n: json.loads((Path(base_results_dir) / f"{n}.json").read_text()) for n in table_policies}
+summaries = {n: json.loads((results / "base_policies" / f"{n}.json").read_text()) for n in table_policies}
 base_table = pd.DataFrame([s["row"] for s in summaries.values()], index=list(summaries))
 with atomic_path(results / "base_policies.csv") as tmp:
     base_table.to_csv(tmp, index=False)
@@ -101,9 +100,9 @@ measured, rows = {}, []
 for name in policies:
     policy = load_policy(checkpoints / f"{name}.pt")
     spec = BasePolicySpec(**policy.metadata["spec"])
-    train = load_training_data(spec, data_dir)
+    train = load_training_data(spec, layout.data)
     records = load_rollouts(checkpoints / f"{name}_rollouts.npz")
-    full = load_robomimic(spec.dataset_path(data_dir), spec.task)
+    full = load_robomimic(spec.dataset_path(layout.data), spec.task)
     unseen = [i for i, demo in enumerate(full["demo_names"]) if demo not in set(train["demo_names"])]
     held_out = [full["obs"][full["episode"] == i] for i in unseen]
     success = [r["success"] for r in records]

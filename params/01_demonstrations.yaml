@@ -4,3 +4,6 @@ num_ph: 200
 num_mh: 300
 seed: 0
 workers: 2
+profiles:
+  quick: {num_ph: 40, num_mh: 60}
+  smoke: {num_ph: 2, num_mh: 6}

@@ -16,3 +16,26 @@ curve_points: 4
 curve_episodes: 10
 workers: 2
 device: auto
+profiles:
+  quick:  # a fifth to a third of the steps (GMM training dominates the quick pipeline)
+    policies:
+      lift-gmm: {steps: 600}
+      can-gmm: {steps: 1200}
+      square-gmm: {steps: 1200}
+      lift-mlp: {steps: 1000}
+      can-diffusion: {steps: 2000, ensemble: 3}
+      square-diffusion: {steps: 2000, ensemble: 3}
+    eval_episodes: 20
+    curve_points: 2
+    curve_episodes: 5
+  smoke:
+    policies:
+      lift-gmm: {steps: 4, policy_kwargs: {hidden_size: 8, num_layers: 1, seq_len: 4}}
+      can-gmm: {steps: 4, policy_kwargs: {hidden_size: 8, num_layers: 1, seq_len: 4}}
+      square-gmm: {steps: 4, policy_kwargs: {hidden_size: 8, num_layers: 1, seq_len: 4}}
+      lift-mlp: {steps: 4, policy_kwargs: {hidden_sizes: [8]}}
+      can-diffusion: {steps: 4, ensemble: 2, policy_kwargs: {hidden_sizes: [8]}}
+      square-diffusion: {steps: 4, ensemble: 2, policy_kwargs: {hidden_sizes: [8]}}
+    eval_episodes: 2
+    curve_points: 0
+    workers: 1

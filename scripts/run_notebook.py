@@ -7,6 +7,12 @@ The .py source (jupytext percent format) is the notebook's source of truth; it i
 in memory, run with the notebook's own folder as working directory (as in JupyterLab), and the
 executed notebook is written to a temporary file first and renamed when the run succeeded.
 ``-p`` values are parsed as YAML (``-p total_steps 100``, ``-p device cpu``).
+
+Budget profiles: a params file may hold a ``profiles:`` mapping, profile name -> overrides of
+its top-level values (merged into nested mappings). The active profile is ``profile`` in
+``params/profile.yaml`` (or ``-p profile NAME``); it is passed to notebooks that declare a
+``profile`` parameter, which keep their files under that profile's folders
+(:mod:`uarrl.experiments.layout`).
 """
 
 from __future__ import annotations
@@ -22,8 +28,10 @@ import nbformat
 import papermill
 import yaml
 
+from uarrl.experiments.layout import PROFILES
 
-def load_params(path: Path, overrides: list[list[str]]) -> dict:
+
+def read_yaml(path: Path) -> dict:
     if not path.is_file():
         sys.exit(f"params file not found: {path}")
     try:
@@ -32,9 +40,31 @@ def load_params(path: Path, overrides: list[list[str]]) -> dict:
         sys.exit(f"params file {path} is not valid YAML: {err}")
     if not isinstance(params, dict):
         sys.exit(f"params file {path} must hold a mapping of parameter names to values")
-    for name, value in overrides:
-        params[name] = yaml.safe_load(value)
     return params
+
+
+def merge(base: dict, overrides: dict) -> dict:
+    """``base`` with ``overrides`` applied; nested mappings are merged, everything else replaced."""
+    out = dict(base)
+    for key, value in overrides.items():
+        out[key] = merge(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+    return out
+
+
+def load_params(path: Path, overrides: list[list[str]], profile_file: Path) -> dict:
+    """The notebook's parameters: the file's values, its active profile's overrides, then ``-p``."""
+    params = read_yaml(path)
+    cli = {name: yaml.safe_load(value) for name, value in overrides}
+    profile = cli["profile"] if "profile" in cli else read_yaml(profile_file).get("profile")
+    if profile not in PROFILES:
+        sys.exit(f"unknown profile {profile!r} (from {profile_file} or -p profile); choose one of {', '.join(PROFILES)}")
+    profiles = params.pop("profiles", {}) or {}
+    unknown = sorted(set(profiles) - set(PROFILES))
+    if not isinstance(profiles, dict) or unknown:
+        sys.exit(f"params file {path}: `profiles` must map profile names ({', '.join(PROFILES)}) to overrides; "
+                 f"unknown: {', '.join(map(str, unknown))}")
+    params = merge(params, profiles.get(profile) or {})
+    return {**params, **cli, "profile": profile}
 
 
 def check_names(notebook, params: dict, source: Path) -> None:
@@ -47,6 +77,8 @@ def check_names(notebook, params: dict, source: Path) -> None:
         name = line.split("=")[0].strip()
         if "=" in line and name.isidentifier():
             declared.add(name)
+    if "profile" not in declared:
+        params.pop("profile", None)  # only notebooks with per-profile folders take it
     unknown = sorted(set(params) - declared)
     if unknown:
         sys.exit(f"unknown parameters for {source}: {', '.join(unknown)} (declared: {', '.join(sorted(declared))})")
@@ -58,9 +90,10 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("params", type=Path)
     parser.add_argument("output", type=Path)
     parser.add_argument("-p", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"))
+    parser.add_argument("--profile-file", type=Path, default=Path("params/profile.yaml"))
     args = parser.parse_args(argv)
 
-    params = load_params(args.params, args.p)
+    params = load_params(args.params, args.p, args.profile_file)
     notebook = jupytext.read(args.notebook)
     check_names(notebook, params, args.notebook)
     args.output.parent.mkdir(parents=True, exist_ok=True)

@@ -20,6 +20,12 @@ def short_run(base_policy, distance, tmp_path=None, total=400, resume=True, sac=
     return records
 
 
+def outcomes(records):
+    """Records without the wall time, which is all that may differ between two runs of a seed."""
+    assert all(r["wall_s"] >= 0 for r in records)
+    return [{k: v for k, v in r.items() if k != "wall_s"} for r in records]
+
+
 def test_records_are_tidy_and_cover_every_evaluation(base_policy, distance):
     records = short_run(base_policy, distance)
     assert [r["step"] for r in records] == [0, 200, 400]
@@ -35,9 +41,9 @@ def test_records_are_tidy_and_cover_every_evaluation(base_policy, distance):
 def test_same_seed_gives_identical_records(base_policy, distance):
     a = short_run(base_policy, distance)
     b = short_run(base_policy, distance)
-    np.testing.assert_equal(a, b)
+    np.testing.assert_equal(outcomes(a), outcomes(b))
     c = short_run(base_policy, distance, seed=8)
-    assert c != a
+    assert outcomes(c) != outcomes(a)
 
 
 def test_resumed_run_reproduces_the_uninterrupted_run(base_policy, distance, tmp_path):
@@ -47,7 +53,8 @@ def test_resumed_run_reproduces_the_uninterrupted_run(base_policy, distance, tmp
     state = torch.load(tmp_path / "run.pt", weights_only=False)
     assert 0 < state["step"] <= 300  # written at an episode end before the interruption
     resumed = short_run(base_policy, distance, tmp_path, total=600)
-    np.testing.assert_equal(resumed, full)  # NaN-aware: step 0 has no losses yet
+    np.testing.assert_equal(outcomes(resumed), outcomes(full))  # NaN-aware: step 0 has no losses yet
+    assert resumed[-1]["wall_s"] > resumed[0]["wall_s"]
 
 
 def test_resume_with_other_settings_fails_clearly(base_policy, distance, tmp_path):

@@ -1,4 +1,6 @@
-"""Every notebook runs under papermill with tiny parameters; bad params fail with one message."""
+"""The quickstart notebook under papermill with tiny parameters; bad params fail with one message.
+
+The pipeline notebooks (01-09) run in tests/test_pipeline.py under `dvc repro` with the smoke profile."""
 
 import json
 import subprocess
@@ -56,62 +58,27 @@ def test_missing_params_file(tmp_path):
     assert result.returncode != 0 and "params file not found" in result.stderr
 
 
-def test_demonstrations_notebook_runs_with_tiny_parameters(tmp_path):
-    out = tmp_path / "demos.ipynb"
-    result = run_notebook(
-        "notebooks/01_demonstrations.py", ROOT / "params" / "01_demonstrations.yaml", out,
-        ("task", "lift"), ("num_ph", 2), ("num_mh", 6), ("data_dir", tmp_path / "data"),
-        ("figures_dir", tmp_path / "figures"), ("results_dir", tmp_path / "results"),
-    )
-    assert result.returncode == 0, result.stderr[-3000:]
-    assert sorted(p.name for p in (tmp_path / "data").iterdir()) == ["lift_mh.hdf5", "lift_ph.hdf5"]
-    assert (tmp_path / "figures" / "demonstrations_lift.png").is_file()
-    summary = json.loads((tmp_path / "results" / "demonstrations_lift.json").read_text())
-    assert summary["ph"]["demos"] == 2 and summary["mh"]["demos"] == 6
+def load_runner():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("run_notebook", RUNNER)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
-def test_base_policy_and_calibration_notebooks_run_with_tiny_parameters(tmp_path):
-    import numpy as np
-
-    from helpers import synthetic
-    from uarrl.datasets import write_robomimic
-
-    demos = synthetic("lift", [12, 15, 10, 14], seed=0)
-    demos["actions"] = np.tanh(demos["actions"])
-    write_robomimic(tmp_path / "data" / "lift_mh.hdf5", "lift", demos)
-    policies = ('{"lift-gmm": {"task": "lift", "kind": "gmm", "dataset": "mh", "steps": 4, "num_demos": 3, '
-                '"policy_kwargs": {"hidden_size": 8, "num_layers": 1, "seq_len": 4}}, '
-                '"lift-diffusion": {"task": "lift", "kind": "diffusion", "dataset": "mh", "steps": 4, '
-                '"ensemble": 2, "policy_kwargs": {"hidden_sizes": [8]}}}')
-    dirs = [("data_dir", tmp_path / "data"), ("checkpoints_dir", tmp_path / "ckpt"),
-            ("figures_dir", tmp_path / "figures")]
-    for name in ("lift-gmm", "lift-diffusion"):
-        result = run_notebook("notebooks/02_base_policies.py", ROOT / "params" / "02_base_policies.yaml",
-                              tmp_path / f"02_{name}.ipynb", ("name", name), ("policies", policies),
-                              ("eval_episodes", 2), ("workers", 1), ("curve_points", 2), ("curve_episodes", 1),
-                              ("device", "cpu"), ("results_dir", tmp_path / "results" / "base"), *dirs)
-        assert result.returncode == 0, result.stderr[-3000:]
-        summary = json.loads((tmp_path / "results" / "base" / f"{name}.json").read_text())
-        assert [c["step"] for c in summary["curve"]] == [2, 4]
-        assert summary["row"]["episodes"] == 2 and summary["row"]["ci_low"] <= summary["row"]["success"]
-    assert sorted(p.name for p in (tmp_path / "ckpt").iterdir()) == [
-        "lift-diffusion.pt", "lift-diffusion_rollouts.npz", "lift-gmm.pt", "lift-gmm_rollouts.npz"]
-    assert sorted(p.name for p in (tmp_path / "figures").iterdir()) == ["base_policy_lift-diffusion.png",
-                                                                       "base_policy_lift-gmm.png"]
-    result = run_notebook("notebooks/02_base_policies.py", ROOT / "params" / "02_base_policies.yaml",
-                          tmp_path / "02_bad.ipynb", ("name", "lift-vae"), ("policies", policies), *dirs)
-    assert result.returncode != 0 and "no base policy named 'lift-vae'" in result.stderr
-    result = run_notebook("notebooks/03_uncertainty_calibration.py",
-                          ROOT / "params" / "03_uncertainty_calibration.yaml", tmp_path / "03.ipynb",
-                          ("policies", "[lift-gmm, lift-diffusion]"), ("table_policies", "[lift-gmm, lift-diffusion]"),
-                          ("device", "cpu"), ("results_dir", tmp_path / "results"),
-                          ("base_results_dir", tmp_path / "results" / "base"), *dirs)
-    assert result.returncode == 0, result.stderr[-3000:]
-    table = (tmp_path / "results" / "base_policies.csv").read_text().splitlines()
-    assert table[0] == "task,policy,dataset,episodes,success,ci_low,ci_high"
-    assert [line.split(",")[:2] for line in table[1:]] == [["lift", "gmm"], ["lift", "diffusion"]]
-    calibration = json.loads((tmp_path / "results" / "calibration.json").read_text())
-    assert sorted(calibration["U"]["lift-diffusion"]) == ["distance", "distance-authors", "ensemble", "ensemble-std"]
-    assert sorted(calibration["U"]["lift-gmm"]) == ["distance", "distance-authors"]
-    assert all(u > 0 for metrics in calibration["U"].values() for u in metrics.values())
-    assert (tmp_path / "figures" / "uncertainty_calibration.png").is_file()
+def test_the_active_profile_overrides_the_params(tmp_path):
+    runner = load_runner()
+    params = tmp_path / "p.yaml"
+    params.write_text("seeds: [0, 1, 2]\nbudget: {lift: 500, can: 900}\nprofiles:\n"
+                      "  quick: {seeds: [0], budget: {lift: 5}}\n  smoke: {seeds: []}\n")
+    profile = tmp_path / "profile.yaml"
+    profile.write_text("profile: quick\n")
+    assert runner.load_params(params, [], profile) == {"seeds": [0], "budget": {"lift": 5, "can": 900},
+                                                       "profile": "quick"}
+    assert runner.load_params(params, [["profile", "paper"]], profile)["seeds"] == [0, 1, 2]
+    assert runner.load_params(params, [["profile", "smoke"], ["seeds", "[7]"]], profile)["seeds"] == [7]
+    with pytest.raises(SystemExit, match="unknown profile 'fast'"):
+        runner.load_params(params, [["profile", "fast"]], profile)
+    params.write_text("seeds: [0]\nprofiles:\n  qiuck: {seeds: [1]}\n")
+    with pytest.raises(SystemExit, match="unknown: qiuck"):
+        runner.load_params(params, [], profile)

@@ -7,41 +7,82 @@ import pytest
 from helpers import synthetic
 from uarrl.datasets import write_robomimic
 from uarrl.experiments.base_policies import BasePolicySpec, train_base_policy
-from uarrl.experiments.runs import COLUMNS, RunSpec, calibrated_threshold, run_experiment
+from uarrl.experiments.layout import Layout
+from uarrl.experiments.runs import COLUMNS, RunSpec, calibrated_threshold, cell_specs, run_experiment, run_experiments
 
 
 @pytest.fixture(scope="module")
 def setup(tmp_path_factory):
-    root = tmp_path_factory.mktemp("runs")
+    layout = Layout("smoke", tmp_path_factory.mktemp("runs"))
+    for folder in (layout.data, layout.base_policies, layout.results):
+        folder.mkdir(parents=True)
     demos = synthetic("lift", [12, 15, 10, 14], seed=0)
     demos["actions"] = np.tanh(demos["actions"])
-    write_robomimic(root / "data" / "lift_mh.hdf5", "lift", demos)
+    write_robomimic(layout.data / "lift_mh.hdf5", "lift", demos)
     spec = BasePolicySpec(task="lift", kind="mlp", dataset="mh", steps=5, policy_kwargs={"hidden_sizes": [8]})
-    policy, _ = train_base_policy(spec, root / "data", device="cpu", progress=False)
-    (root / "base").mkdir()
-    policy.save(root / "base" / "lift-mlp.pt", **policy.metadata)
-    (root / "calibration.json").write_text(json.dumps({"U": {"lift-mlp": {"distance": 2.5}}}))
-    return root
+    policy, _ = train_base_policy(spec, layout.data, device="cpu", progress=False)
+    policy.save(layout.base_policies / "lift-mlp.pt", **policy.metadata)
+    layout.calibration.write_text(json.dumps({"U": {"lift-mlp": {"distance": 2.5}}}))
+    return layout
 
 
-def run(setup, **kwargs):
-    spec = RunSpec(base="lift-mlp", total_steps=60, eval_every=60, eval_episodes=1,
-                   sac={"learning_starts": 20, "batch_size": 16, "hidden_sizes": [8]}, **kwargs)
-    frame = run_experiment(spec, base_dir=setup / "base", checkpoint_dir=setup / "rl", results_dir=setup / "results",
-                           data_dir=setup / "data", calibration_path=setup / "calibration.json", device="cpu",
-                           progress=False)
-    return spec, frame
+SAC = {"learning_starts": 20, "batch_size": 16, "hidden_sizes": [8]}
+
+
+def run(layout, **kwargs):
+    spec = RunSpec(base="lift-mlp", total_steps=60, eval_every=60, eval_episodes=1, sac=SAC, **kwargs)
+    return spec, run_experiment(spec, layout, device="cpu", progress=False)
 
 
 def test_a_run_writes_tidy_records_and_its_spec(setup):
     spec, frame = run(setup)
-    assert spec.run_id == "lift-mlp_ours-distance_s0"
-    on_disk = pd.read_csv(setup / "results" / f"{spec.run_id}.csv")
+    assert spec.run_id == "lift-mlp_ours-distance_s0" and spec.cell == "lift-mlp_ours-distance"
+    on_disk = pd.read_csv(setup.runs / spec.cell / f"{spec.run_id}.csv")
     assert list(on_disk.columns[: len(COLUMNS)]) == COLUMNS
     assert on_disk["step"].tolist() == [0, 60]
     assert set(on_disk["task"]) == {"lift"} and set(on_disk["method"]) == {"ours"}
     assert on_disk["tau"].iloc[0] == 2.5  # the calibrated U starts the decay
-    assert json.loads((setup / "results" / f"{spec.run_id}.json").read_text())["base"] == "lift-mlp"
+    assert json.loads((setup.runs / spec.cell / f"{spec.run_id}.json").read_text())["base"] == "lift-mlp"
+
+
+def test_conditions_change_the_schedule_and_the_cell(setup):
+    _, frame = run(setup, condition="tau-minimum", minimum=0.5, decay_rate=1)
+    assert frame["tau"].tolist() == [2.5, 1.25]  # decayed to 0.5 U
+    _, frame = run(setup, condition="tau-constant", schedule="constant", decay_rate=1)
+    assert frame["tau"].tolist() == [2.5, 2.5]
+    assert {p.name for p in setup.runs.iterdir()} >= {"lift-mlp_ours-distance_tau-constant",
+                                                      "lift-mlp_ours-distance_tau-minimum"}
+
+
+def test_cell_specs_from_params():
+    settings = {"seeds": [0, 1], "total_steps": {"lift-gmm": 100}, "eval_every": 50, "eval_episodes": 2,
+                "decay_rate": {"lift-gmm": 40}, "checkpoint_every": 10, "sac": {"batch_size": 8},
+                "conditions": {"default": {}, "decay-fast": {"decay_scale": 0.25},
+                               "residual-critic": {"sac": {"critic_input": "residual"}},
+                               "long": {"seeds": [3], "total_steps": 500}}}
+    specs = cell_specs("lift-gmm", "ours-distance", "default", settings)
+    assert [s.run_id for s in specs] == ["lift-gmm_ours-distance_s0", "lift-gmm_ours-distance_s1"]
+    assert specs[0].decay_rate == 40 and specs[0].metric == "distance"
+    assert cell_specs("lift-gmm", "ours-distance", "decay-fast", settings)[0].decay_rate == 10
+    critic = cell_specs("lift-gmm", "rpl", "residual-critic", settings)[0]
+    assert critic.sac == {"batch_size": 8, "critic_input": "residual"} and critic.metric == "none"
+    assert critic.cell == "lift-gmm_rpl_residual-critic"
+    long = cell_specs("lift-gmm", "rpl", "long", settings)
+    assert [(s.seed, s.total_steps) for s in long] == [(3, 500)]
+    with pytest.raises(ValueError, match="unknown condition 'slow'"):
+        cell_specs("lift-gmm", "rpl", "slow", settings)
+    with pytest.raises(ValueError, match="total_steps has no value for base 'can-gmm'"):
+        cell_specs("can-gmm", "rpl", "default", settings)
+    with pytest.raises(ValueError, match=r"missing \['sac'\]"):
+        cell_specs("lift-gmm", "rpl", "default", {k: v for k, v in settings.items() if k != "sac"})
+
+
+def test_parallel_workers_run_every_seed(setup):
+    specs = [RunSpec(base="lift-mlp", method="rpl", seed=s, total_steps=30, eval_every=30, eval_episodes=1,
+                     sac=SAC, condition="parallel") for s in (0, 1)]
+    frame = run_experiments(specs, setup, workers=2, device="cpu", progress=False)
+    assert sorted(frame["run_id"].unique()) == ["lift-mlp_rpl_parallel_s0", "lift-mlp_rpl_parallel_s1"]
+    assert len(list((setup.runs / "lift-mlp_rpl_parallel").glob("*.csv"))) == 2
 
 
 def test_rpl_has_no_gate(setup):
@@ -60,6 +101,24 @@ def test_bad_specs_and_missing_calibration(setup, tmp_path):
     with pytest.raises(ValueError, match=r"unknown settings \['steps'\]"):
         RunSpec.from_params({"base": "lift-mlp", "steps": 10})
     with pytest.raises(ValueError, match="no U for base 'lift-mlp' and metric 'ensemble'"):
-        calibrated_threshold(setup / "calibration.json", "lift-mlp", "ensemble")
+        calibrated_threshold(setup.calibration, "lift-mlp", "ensemble")
+    with pytest.raises(ValueError, match="minimum is a fraction of U"):
+        RunSpec(base="lift-mlp", minimum=2.0)
     with pytest.raises(FileNotFoundError, match="dvc repro calibration"):
         calibrated_threshold(tmp_path / "nope.json", "lift-mlp", "distance")
+
+
+def test_a_stale_checkpoint_is_not_resumed(setup, capsys):
+    layout = Layout("smoke", setup.root)
+    spec = RunSpec(base="lift-mlp", method="rpl", condition="stale", total_steps=30, eval_every=30,
+                   eval_episodes=1, checkpoint_every=1, sac=SAC)
+    path = layout.checkpoints / f"{spec.run_id}.pt"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fresh = run_experiment(spec, layout, device="cpu", progress=False)
+    # a checkpoint written by other code: same settings, another provenance
+    import torch
+    state = {"kind": "ResidualRun", "fingerprint": {"run": {"provenance": {"code": "old"}}}}
+    torch.save(state, path)
+    again = run_experiment(spec, layout, device="cpu", progress=False)
+    assert "starting lift-mlp_rpl_stale_s0 over" in capsys.readouterr().out
+    pd.testing.assert_frame_equal(again.drop(columns="wall_s"), fresh.drop(columns="wall_s"))

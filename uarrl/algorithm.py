@@ -4,7 +4,8 @@ Each environment step samples a_r ~ pi_r(s) and a_b ~ pi_b(s), computes tau (Eq.
 base policy's uncertainty U(s) (Eq. 3 or 4), executes a_b where U(s) < tau and a_b + a_r
 otherwise (Eq. 5), stores the transition and updates the residual SAC agent (Eqs. 9-11).
 Every ``eval_every`` steps it evaluates over ``eval_episodes`` episodes with the residual at
-its mean and the same gating, and appends one tidy record.
+its mean and the same gating, and appends one tidy record (with ``wall_s``, the run's wall
+time so far: the one field that differs between two runs of the same seed).
 
 Success terminates an episode (no bootstrap); the horizon truncates it (bootstrap from s').
 A run checkpoints at episode ends (networks, optimisers, buffer, RNG states, step) and a
@@ -17,6 +18,7 @@ from __future__ import annotations
 import copy
 import math
 import random
+import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -42,11 +44,18 @@ class RunConfig:
     checkpoint_every: int = 10_000  # checkpoint at the first episode end after each multiple
     progress: bool = True
     progress_mininterval: float = 5.0  # seconds between bar refreshes (one papermill output each)
+    provenance: dict = field(default_factory=dict)  # what else a checkpoint must match (code, base policy)
+    progress_desc: str = "residual RL"
+    progress_position: int = 0  # line of the bar when runs share a terminal
 
     def __post_init__(self):
         for name in ("total_steps", "eval_every", "eval_episodes", "checkpoint_every"):
             if getattr(self, name) < 1:
                 raise ValueError(f"RunConfig.{name} must be >= 1, got {getattr(self, name)}")
+
+
+class CheckpointMismatch(ValueError):
+    """A checkpoint exists but was written by a run with other settings."""
 
 
 @dataclass
@@ -157,20 +166,25 @@ def run(env, eval_env, base, metric, schedule, sac: SACConfig | None = None,
     buffer = ReplayBuffer(obs_dim, act_dim, sac.buffer_size, seed=cfg.seed)
     eval_base, eval_metric = copy.deepcopy(base), copy.deepcopy(metric)  # own recurrent state
     fingerprint = _fingerprint(sac, cfg, schedule, metric)
-    step, episode, records, stats = 0, 0, [], _Stats()
+    step, episode, records, stats, wall_before = 0, 0, [], _Stats(), 0.0
     ckpt = Path(cfg.checkpoint_path) if cfg.checkpoint_path else None
     if ckpt is not None and resume and ckpt.exists():
-        step, episode, records, stats = _load(ckpt, fingerprint, agent, buffer)
+        step, episode, records, stats, wall_before = _load(ckpt, fingerprint, agent, buffer)
+    started = time.perf_counter()
+
+    def wall() -> float:  # seconds spent in this run, summed over resumes
+        return wall_before + time.perf_counter() - started
     next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
 
     def record(at_step: int) -> None:
         tau = schedule(at_step)
         result = evaluate(eval_env, eval_base, eval_metric, agent, tau, cfg.eval_episodes, cfg.seed)
-        records.append({"step": at_step, **result, "tau": tau, "episodes": episode, **stats.summary()})
+        records.append({"step": at_step, **result, "tau": tau, "episodes": episode, **stats.summary(),
+                        "wall_s": wall()})
         bar.set_postfix(success=result["success_rate"], tau=f"{tau:.3g}", refresh=False)
 
-    bar = progress_bar(total=cfg.total_steps, initial=step, desc="residual RL", disable=not cfg.progress,
-                       mininterval=cfg.progress_mininterval)
+    bar = progress_bar(total=cfg.total_steps, initial=step, desc=cfg.progress_desc, disable=not cfg.progress,
+                       mininterval=cfg.progress_mininterval, position=cfg.progress_position)
     s, a_b = start_episode(env, base, metric, episode_seed(cfg.seed, 0, episode))  # a_b ~ pi_b(s_0)
     while step < cfg.total_steps:
         if step % cfg.eval_every == 0:
@@ -200,7 +214,7 @@ def run(env, eval_env, base, metric, schedule, sac: SACConfig | None = None,
         if terminated or truncated:
             episode += 1
             if ckpt is not None and step >= next_checkpoint:
-                _save(ckpt, fingerprint, step, episode, records, stats, agent, buffer)
+                _save(ckpt, fingerprint, step, episode, records, stats, agent, buffer, wall())
                 next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
             s, a_b = start_episode(env, base, metric, episode_seed(cfg.seed, 0, episode))
         else:
@@ -215,13 +229,14 @@ def run(env, eval_env, base, metric, schedule, sac: SACConfig | None = None,
 def _fingerprint(sac: SACConfig, cfg: RunConfig, schedule, metric) -> dict:
     """Settings a resumed run must share with the run that wrote the checkpoint."""
     run_cfg = {k: v for k, v in asdict(cfg).items()
-               if k not in ("total_steps", "checkpoint_path", "progress", "progress_mininterval")}
+               if k not in ("total_steps", "checkpoint_path") and not k.startswith("progress")}
     return {"sac": asdict(sac), "run": run_cfg, "schedule": repr(schedule),
             "metric": type(metric).__name__}
 
 
-def _save(path: Path, fingerprint, step, episode, records, stats, agent, buffer) -> None:
+def _save(path: Path, fingerprint, step, episode, records, stats, agent, buffer, wall_s) -> None:
     atomic_torch_save({
+        "wall_s": wall_s,
         "kind": "ResidualRun",
         "fingerprint": fingerprint,
         "step": step,
@@ -241,8 +256,8 @@ def _load(path: Path, fingerprint, agent, buffer):
     saved, now = _flatten(state["fingerprint"]), _flatten(fingerprint)
     diff = sorted(k for k in saved.keys() | now.keys() if saved.get(k) != now.get(k))
     if diff:
-        raise ValueError(f"checkpoint {path} was written with other settings ({', '.join(diff)}); "
-                         "use a new checkpoint_path or resume=False")
+        raise CheckpointMismatch(f"checkpoint {path} was written with other settings ({', '.join(diff)}); "
+                                 "use a new checkpoint_path or resume=False")
     agent.load_state_dict(state["agent"])
     buffer.load_state_dict(state["buffer"])
     rng = state["rng"]
@@ -251,7 +266,8 @@ def _load(path: Path, fingerprint, agent, buffer):
     random.setstate(rng["python"])
     if rng["cuda"] is not None and torch.cuda.is_available():
         torch.cuda.set_rng_state_all(rng["cuda"])
-    return state["step"], state["episode"], state["records"], _Stats(**state["stats"])
+    return (state["step"], state["episode"], state["records"], _Stats(**state["stats"]),
+            state["wall_s"])
 
 
 def _flatten(d: dict, prefix: str = "") -> dict:

@@ -1,0 +1,98 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # Residual RL runs: one cell of the experiment grid
+#
+# A **cell** is (base policy, method, condition); its runs differ only by seed. The methods:
+#
+# * `ours-distance` / `ours-ensemble`: Algorithm 1. The residual SAC actor proposes $a_r$; the
+#   executed action is $a_b$ where the base policy is certain, $U(s) < \tau$, and
+#   $a_c = a_b + a_r$ elsewhere (Eq. 5), with $\tau = U e^{-\text{step}/\text{decay rate}}$
+#   (Eq. 6) starting at the $U$ notebook 03 calibrated. The critic learns $Q(s, a_c)$ (Eq. 8).
+# * `rpl`: residual RL with the same combined-action critic and no gate: $a_b + a_r$ always.
+#
+# A `condition` other than `default` is an ablation: `residual-critic` (the critic sees $a_r$
+# only, Eq. 7), `tau-minimum`, `tau-constant`, `decay-fast`, `decay-slow`, or `long` (the Lift
+# run to 0.95 success). The budgets come from the profile (`params/profile.yaml`) through
+# `params/04_residual_rl.yaml`. Each seed writes `results/<profile>/runs/<cell>/<run_id>.csv`
+# and checkpoints to `runs/<profile>/rl/`, so an interrupted stage resumes where it stopped.
+
+# %% tags=["parameters"]
+base = "lift-gmm"  # a base policy of notebook 02
+method = "ours-distance"  # ours-distance | ours-ensemble | rpl
+condition = "default"  # a key of `conditions`
+seeds = [0, 1]
+total_steps = {"lift-gmm": 4000}  # env steps per run, by base policy
+eval_every = 2000
+eval_episodes = 10
+decay_rate = {"lift-gmm": 1600}  # Eq. 6, by base policy
+checkpoint_every = 10000
+sac = {}  # overrides of uarrl.agent.SACConfig
+conditions = {"default": {}}  # condition -> overrides of the run spec
+target_success = 0.95  # report the first evaluation at or above this
+workers = 2  # runs side by side in worker processes
+device = "auto"
+profile = "quick"
+root = ".."
+
+# %%
+import matplotlib.pyplot as plt
+import pandas as pd
+import seaborn as sns
+
+from uarrl.experiments.layout import Layout
+from uarrl.experiments.results import load_cells, steps_to_target
+from uarrl.experiments.runs import cell_specs, run_experiments
+from uarrl.io import atomic_path
+from uarrl.plotting import learning_curves, save_figure, stamp
+
+sns.set_theme(style="whitegrid")
+layout = Layout(profile, root)
+specs = cell_specs(base, method, condition, dict(
+    seeds=seeds, total_steps=total_steps, eval_every=eval_every, eval_episodes=eval_episodes,
+    decay_rate=decay_rate, checkpoint_every=checkpoint_every, sac=sac, conditions=conditions))
+cell = specs[0].cell
+pd.DataFrame([vars(s) for s in specs]).drop(columns=["sac"]).assign(sac=str(specs[0].sac))
+
+# %% [markdown]
+# ## Run
+# The seeds run `workers` at a time, each in its own process with one torch thread; each shows
+# its own progress bar. A finished run found in its checkpoint is only re-evaluated, not re-run.
+
+# %%
+frame = run_experiments(specs, layout, workers=workers, device=device)
+
+# %% [markdown]
+# ## Learning curve
+# Success rate of the evaluation episodes (residual at its mean, same gate) and the share of
+# executed actions that were the base policy's alone, mean over seeds with a 95% band.
+
+# %%
+frame = load_cells(layout.runs, [cell]).assign(label=cell)
+fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+learning_curves(axes[0], frame, title=cell)
+learning_curves(axes[1], frame, y="base_action_fraction", ylabel="base actions (evaluation)")
+axes[1].get_legend().remove()
+stamp(fig, profile, frame)
+fig.tight_layout(rect=(0, 0.04, 1, 1))
+save_figure(fig, layout.figures / "runs" / cell)
+plt.show()
+
+# %% [markdown]
+# ## Steps to the target success
+# The first evaluation at or above `target_success` (NaN: not reached within the budget), with
+# the wall time it took on this machine.
+
+# %%
+table = steps_to_target(frame, target_success)
+with atomic_path(layout.runs / cell / "summary.csv") as tmp:
+    table.to_csv(tmp, index=False)
+table

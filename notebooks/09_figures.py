@@ -1,0 +1,64 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # The paper's main comparison: GMM base policies on Lift, Can and Square (Fig. 3)
+#
+# Success rate vs environment steps for every method run on the GMM-RNN base policies, mean
+# over seeds with a 95% band, from the run records of notebook 04 (`results/<profile>/runs/`).
+# In the paper ours with distance to data dips early, then reaches ~1.0 on Lift by 2.5e5 steps
+# and on Can by ~8e5 and ~0.75 on Square by 1.75e6, while residual RL without the gate (RPL)
+# collapses on Lift before it recovers. The figure is stamped with the profile and budget it
+# was drawn from: the quick profile shows only the first minutes of learning.
+#
+# Notebook 05 draws the critic ablation and notebook 07 the threshold ablations.
+
+# %% tags=["parameters"]
+panels = {"Lift (MH)": {"ours (distance)": "lift-gmm_ours-distance", "RPL": "lift-gmm_rpl"}}  # title -> {label: cell}
+target_success = 0.95
+profile = "quick"
+root = ".."
+
+# %%
+import matplotlib.pyplot as plt
+import seaborn as sns
+
+from uarrl.experiments.layout import Layout
+from uarrl.experiments.results import load_cells, summarize
+from uarrl.io import atomic_path
+from uarrl.plotting import learning_curves, save_figure, stamp
+
+sns.set_theme(style="whitegrid")
+layout = Layout(profile, root)
+labels = {cell: label for curves in panels.values() for label, cell in curves.items()}
+frame = load_cells(layout.runs, list(labels)).assign(label=lambda f: f["cell"].map(labels))
+
+# %%
+fig, axes = plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 3.8), squeeze=False)
+for i, (ax, (title, curves)) in enumerate(zip(axes[0], panels.items())):
+    learning_curves(ax, frame[frame["cell"].isin(curves.values())], title=title)
+    if i == 0:
+        ax.legend(fontsize=8)
+    else:
+        ax.get_legend().remove()
+stamp(fig, profile, frame)
+fig.tight_layout(rect=(0, 0.04, 1, 1))
+save_figure(fig, layout.figures / "gmm_success")
+plt.show()
+
+# %% [markdown]
+# Success at the start and the end of the budget, mean (min, max) over seeds, and how many
+# seeds reached the target:
+
+# %%
+table = summarize(frame, target_success).assign(label=lambda t: t["cell"].map(labels))
+with atomic_path(layout.results / "summary.csv") as tmp:
+    table.to_csv(tmp, index=False)
+table

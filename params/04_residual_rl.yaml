@@ -1,0 +1,37 @@
+# Parameters of notebooks/04_residual_rl.py; the cell (base, method, condition) comes from the
+# DVC foreach. Top-level values are the paper's budgets (REFERENCE.md §1: Lift 5e5, Can 1.1e6,
+# Square 1.75e6 env steps; 5 seeds; evaluation every 50k steps over 20 episodes) and its decay
+# rates (Table 3); `profiles` scales them down. U is always the calibrated one (notebook 03).
+seeds: [0, 1, 2, 3, 4]
+total_steps: {lift-gmm: 500000, can-gmm: 1100000, square-gmm: 1750000, lift-mlp: 500000}
+eval_every: 50000
+eval_episodes: 20
+decay_rate: {lift-gmm: 200000, can-gmm: 75000, square-gmm: 150000, lift-mlp: 200000}
+checkpoint_every: 10000
+sac: {}  # uarrl.agent.SACConfig defaults: the paper's Appendix C
+conditions:
+  default: {}
+  residual-critic: {sac: {critic_input: residual}}  # Q(s, a_r) of the original residual RL (Eq. 7)
+  tau-minimum: {minimum: 0.25}  # tau decays to 0.25 U instead of 0
+  tau-constant: {schedule: constant}  # tau stays at U
+  decay-fast: {decay_scale: 0.25}
+  decay-slow: {decay_scale: 2.5}
+  # the committed Lift result: until success 0.95 (stage long@..., frozen: hours of CPU)
+  long: {seeds: [0, 1, 2], total_steps: 300000, eval_every: 10000, eval_episodes: 20, decay_rate: 200000}
+target_success: 0.95
+workers: 2
+device: auto
+profiles:
+  quick:  # 2 seeds x 4000 steps: curves of the first minutes of learning, not the paper's
+    seeds: [0, 1]
+    total_steps: {lift-gmm: 4000, can-gmm: 4000, square-gmm: 4000, lift-mlp: 4000}
+    eval_every: 2000
+    eval_episodes: 10
+    decay_rate: {lift-gmm: 1600, can-gmm: 1000, square-gmm: 1000, lift-mlp: 1600}
+  smoke:
+    seeds: [0, 1]
+    total_steps: {lift-gmm: 40, can-gmm: 40, square-gmm: 40, lift-mlp: 40}
+    eval_every: 20
+    eval_episodes: 1
+    decay_rate: {lift-gmm: 20, can-gmm: 20, square-gmm: 20, lift-mlp: 20}
+    sac: {learning_starts: 10, batch_size: 8, hidden_sizes: [16, 16]}

@@ -1,0 +1,88 @@
+"""The whole pipeline, demonstrations -> figures, under `dvc repro` with the smoke profile.
+
+A copy of the project (as a fresh clone has it: no data, runs, results or figures) runs every
+stage that the figures need; then the figure notebook must refuse broken run records.
+"""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+GENERATED = ("data/", "runs/", "results/", "figures/", "dvc.lock")
+
+
+def sh(*args, cwd, check=True):
+    path = f"{Path(sys.executable).parent}:{os.environ['PATH']}"  # stages call `python`: this one
+    result = subprocess.run(args, cwd=cwd, capture_output=True, text=True,
+                            env={**os.environ, "PATH": path, "DVC_NO_ANALYTICS": "1"})
+    if check:
+        assert result.returncode == 0, f"{' '.join(args)} failed:\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}"
+    return result
+
+
+@pytest.fixture(scope="module")
+def project(tmp_path_factory):
+    dest = tmp_path_factory.mktemp("project")
+    files = sh("git", "ls-files", "-co", "--exclude-standard", cwd=ROOT).stdout.split()
+    for name in files:
+        if not name.startswith(GENERATED) and (ROOT / name).is_file():
+            (dest / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / name, dest / name)
+    profile = dest / "params" / "profile.yaml"
+    profile.write_text(profile.read_text().replace("profile: quick", "profile: smoke"))
+    sh("git", "init", "-q", cwd=dest)
+    sh("dvc", "repro", "figures", "critic_ablation", "threshold_ablations", cwd=dest)
+    return dest
+
+
+def test_smoke_pipeline_trains_and_calibrates_every_base_policy(project):
+    results = project / "results" / "smoke"
+    table = pd.read_csv(results / "base_policies.csv")
+    assert sorted(table["policy"]) == sorted(["gmm", "gmm", "gmm", "mlp", "diffusion", "diffusion"])
+    assert (table["episodes"] == 2).all()
+    calibration = json.loads((results / "calibration.json").read_text())["U"]
+    assert sorted(calibration) == ["can-diffusion", "can-gmm", "lift-gmm", "square-diffusion", "square-gmm"]
+    assert sorted(calibration["can-diffusion"]) == ["distance", "distance-authors", "ensemble", "ensemble-std"]
+    assert all(u > 0 for metrics in calibration.values() for u in metrics.values())
+    assert (project / "data" / "smoke" / "square_mh.hdf5").is_file()
+
+
+def test_smoke_pipeline_draws_every_figure(project):
+    figures = project / "figures" / "smoke"
+    for name in ("gmm_success", "critic_ablation", "threshold_strategies", "decay_rates"):
+        assert (figures / f"{name}.png").stat().st_size > 0 and (figures / f"{name}.pdf").stat().st_size > 0
+    summary = pd.read_csv(project / "results" / "smoke" / "summary.csv")
+    assert sorted(summary["cell"]) == sorted(f"{b}-gmm_{m}" for b in ("lift", "can", "square")
+                                             for m in ("ours-distance", "rpl"))
+    assert (summary["seeds"] == 2).all() and (summary["budget_steps"] == 40).all()
+    records = pd.read_csv(project / "results" / "smoke" / "runs" / "lift-gmm_rpl" / "lift-gmm_rpl_s1.csv")
+    assert records["step"].tolist() == [0, 20, 40] and set(records["metric"]) == {"none"}
+    assert (records["base_action_fraction"] == 0).all()  # RPL: never the base action alone
+    status = sh("dvc", "status", "figures", cwd=project).stdout
+    assert "up to date" in status
+
+
+@pytest.mark.parametrize("damage, message", [
+    ("empty", "are empty"),
+    ("columns", "lack the columns ['tau']"),
+])
+def test_figure_notebook_refuses_broken_records(project, tmp_path, damage, message):
+    runs = tmp_path / "results" / "smoke" / "runs"
+    shutil.copytree(project / "results" / "smoke" / "runs", runs)
+    path = runs / "can-gmm_rpl" / "can-gmm_rpl_s0.csv"
+    if damage == "empty":
+        path.write_text("")
+    else:
+        pd.read_csv(path).drop(columns=["tau"]).to_csv(path, index=False)
+    result = sh(sys.executable, "scripts/run_notebook.py", "notebooks/09_figures.py", "params/09_figures.yaml",
+                str(tmp_path / "09.ipynb"), "-p", "profile", "smoke", "-p", "root", str(tmp_path),
+                cwd=project, check=False)
+    assert result.returncode != 0
+    assert message in result.stderr and "can-gmm_rpl_s0.csv" in result.stderr

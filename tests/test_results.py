@@ -1,0 +1,68 @@
+"""Run records read back for the figures: checks that name the bad file, and the reported numbers."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from uarrl.experiments.results import REQUIRED, load_cells, steps_to_target, summarize
+from uarrl.plotting import learning_curves, save_figure, stamp
+
+
+def write_cell(runs, cell, curves, wall_per_eval=60.0):
+    (runs / cell).mkdir(parents=True)
+    for seed, successes in enumerate(curves):
+        steps = np.arange(len(successes)) * 100
+        frame = pd.DataFrame({"task": "lift", "base": "gmm", "method": "ours", "metric": "distance", "seed": seed,
+                              "step": steps, "success_rate": successes, "base_action_fraction": 0.5, "tau": 1.0,
+                              "condition": "default", "run_id": f"{cell}_s{seed}",
+                              "wall_s": np.arange(len(successes)) * wall_per_eval})
+        frame.to_csv(runs / cell / f"{cell}_s{seed}.csv", index=False)
+
+
+def test_steps_to_target_and_summary(tmp_path):
+    write_cell(tmp_path, "a", [[0.8, 0.9, 0.95, 1.0], [0.7, 0.5, 0.9, 0.9]])
+    frame = load_cells(tmp_path, ["a"])
+    runs = steps_to_target(frame, 0.95)
+    assert runs["steps_to_target"].iloc[0] == 200 and np.isnan(runs["steps_to_target"].iloc[1])
+    assert runs["minutes_to_target"].iloc[0] == pytest.approx(2.0)
+    assert runs["final_success"].tolist() == [1.0, 0.9]
+    table = summarize(frame, 0.95)
+    row = table.iloc[0]
+    assert row["seeds"] == 2 and row["seeds_reaching_0.95"] == 1 and row["mean_steps_to_target"] == 200
+    assert row["start_success"] == pytest.approx(0.75) and row["final_success"] == pytest.approx(0.95)
+    assert (row["final_min"], row["final_max"]) == (0.9, 1.0)
+
+
+def test_missing_cell_empty_csv_and_missing_columns_fail_clearly(tmp_path):
+    with pytest.raises(FileNotFoundError, match=r"no run records for 'nope'.*runs@nope"):
+        load_cells(tmp_path, ["nope"])
+    (tmp_path / "empty").mkdir()
+    (tmp_path / "empty" / "empty_s0.csv").write_text("")
+    with pytest.raises(ValueError, match=r"empty_s0.csv are empty"):
+        load_cells(tmp_path, ["empty"])
+    (tmp_path / "header").mkdir()
+    (tmp_path / "header" / "header_s0.csv").write_text(",".join(REQUIRED) + "\n")
+    with pytest.raises(ValueError, match=r"header_s0.csv have no rows"):
+        load_cells(tmp_path, ["header"])
+    write_cell(tmp_path, "cols", [[0.1, 0.2]])
+    path = tmp_path / "cols" / "cols_s0.csv"
+    pd.read_csv(path).drop(columns=["tau", "seed"]).to_csv(path, index=False)
+    with pytest.raises(ValueError, match=r"cols_s0.csv lack the columns \['seed', 'tau'\]"):
+        load_cells(tmp_path, ["cols"])
+
+
+def test_figure_is_saved_as_png_and_pdf_with_its_stamp(tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    write_cell(tmp_path, "a", [[0.1, 0.5], [0.3, 0.7]])
+    frame = load_cells(tmp_path, ["a"]).assign(label="a")
+    fig, ax = plt.subplots()
+    learning_curves(ax, frame)
+    stamp(fig, "quick", frame)
+    assert "profile: quick | up to 100 env steps per run, 2 seeds per curve" in fig.texts[0].get_text()
+    paths = save_figure(fig, tmp_path / "figs" / "curve")
+    assert [p.name for p in paths] == ["curve.png", "curve.pdf"]
+    assert paths[0].read_bytes()[:4] == b"\x89PNG" and paths[1].read_bytes()[:4] == b"%PDF"
+    assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == ["curve.pdf", "curve.png"]  # no temp files left

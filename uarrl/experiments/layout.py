@@ -1,0 +1,59 @@
+"""Where a budget profile keeps its files: the project's directory layout in one place.
+
+Every pipeline stage reads and writes under its profile's folders, so the ``quick``,
+``paper`` and ``smoke`` profiles never overwrite each other's datasets, policies or results::
+
+    data/<profile>/<task>_<ph|mh>.hdf5            demonstrations (notebook 01)
+    runs/<profile>/base_policies/<name>.pt        base policies (notebook 02)
+    runs/<profile>/rl/<run_id>.pt                 residual-RL checkpoints (notebook 04)
+    runs/<profile>/notebooks/*.ipynb              executed notebooks
+    results/<profile>/...                         small tables, committed
+    figures/<profile>/...                         figures, committed
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+PROFILES = ("quick", "paper", "smoke")
+
+
+@dataclass(frozen=True)
+class Layout:
+    profile: str
+    root: Path = Path(".")
+
+    def __post_init__(self):
+        if self.profile not in PROFILES:
+            raise ValueError(f"unknown profile {self.profile!r}; choose one of {PROFILES}")
+        object.__setattr__(self, "root", Path(self.root))
+
+    @property
+    def data(self) -> Path:
+        return self.root / "data" / self.profile
+
+    @property
+    def base_policies(self) -> Path:
+        return self.root / "runs" / self.profile / "base_policies"
+
+    @property
+    def checkpoints(self) -> Path:
+        return self.root / "runs" / self.profile / "rl"
+
+    @property
+    def results(self) -> Path:
+        return self.root / "results" / self.profile
+
+    @property
+    def runs(self) -> Path:
+        """One folder per run cell (base, method, condition) holding a CSV per seed."""
+        return self.results / "runs"
+
+    @property
+    def calibration(self) -> Path:
+        return self.results / "calibration.json"
+
+    @property
+    def figures(self) -> Path:
+        return self.root / "figures" / self.profile

@@ -1,0 +1,86 @@
+"""Run records read back from ``results/<profile>/runs/<cell>/``, and the numbers reported from them.
+
+Every figure and table starts from :func:`load_cells`, which refuses a missing cell, an empty
+CSV or one without the run columns with one message naming the file.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from uarrl.experiments.runs import COLUMNS
+
+REQUIRED = COLUMNS + ["condition", "run_id", "wall_s"]
+
+
+def read_run(path: str | Path) -> pd.DataFrame:
+    """One run's CSV, checked."""
+    path = Path(path)
+    try:
+        frame = pd.read_csv(path)
+    except pd.errors.EmptyDataError:
+        raise ValueError(f"run records {path} are empty") from None
+    if frame.empty:
+        raise ValueError(f"run records {path} have no rows")
+    missing = [c for c in REQUIRED if c not in frame.columns]
+    if missing:
+        raise ValueError(f"run records {path} lack the columns {missing}; a run CSV has {REQUIRED}")
+    return frame
+
+
+def load_cells(runs_dir: str | Path, cells: list[str]) -> pd.DataFrame:
+    """The records of every seed of ``cells`` (folders under ``runs_dir``), with a ``cell`` column."""
+    frames = []
+    for cell in cells:
+        paths = sorted((Path(runs_dir) / cell).glob(f"{cell}_s*.csv"))
+        if not paths:
+            raise FileNotFoundError(f"no run records for {cell!r} in {Path(runs_dir) / cell}; "
+                                    f"run `dvc repro` (stage runs@{cell})")
+        frames += [read_run(p).assign(cell=cell) for p in paths]
+    return pd.concat(frames, ignore_index=True)
+
+
+def steps_to_target(frame: pd.DataFrame, target: float) -> pd.DataFrame:
+    """Per run of ``frame`` (from :func:`load_cells`): the first evaluated step with success >= target (NaN if never), its wall minutes,
+    the final success and the budget."""
+    rows = []
+    for run_id, run in frame.sort_values("step").groupby("run_id", sort=True):
+        hit = run[run["success_rate"] >= target]
+        rows.append({"cell": run["cell"].iloc[0],
+                     "seed": int(run["seed"].iloc[0]),
+                     "steps_to_target": int(hit["step"].iloc[0]) if len(hit) else np.nan,
+                     "minutes_to_target": float(hit["wall_s"].iloc[0]) / 60 if len(hit) else np.nan,
+                     "final_success": float(run["success_rate"].iloc[-1]),
+                     "budget_steps": int(run["step"].iloc[-1]),
+                     "minutes": float(run["wall_s"].iloc[-1]) / 60})
+    return pd.DataFrame(rows)
+
+
+def cell_settings(runs_dir: str | Path, cell: str) -> dict:
+    """The run spec (``<run_id>.json``) of the cell's first seed: what its curve was run with."""
+    paths = sorted((Path(runs_dir) / cell).glob(f"{cell}_s*.json"))
+    if not paths:
+        raise FileNotFoundError(f"no run spec for {cell!r} in {Path(runs_dir) / cell}")
+    return json.loads(paths[0].read_text())
+
+
+def summarize(frame: pd.DataFrame, target: float) -> pd.DataFrame:
+    """Per cell: seeds, budget, success at step 0 and at the end (mean, min, max over seeds),
+    how many seeds reached ``target`` and their mean steps to it."""
+    runs = steps_to_target(frame, target)
+    first = frame.sort_values("step").groupby("run_id").first()
+    rows = []
+    for cell, group in runs.groupby("cell", sort=False):
+        start = first[first["cell"] == cell]["success_rate"]
+        reached = group["steps_to_target"].dropna()
+        rows.append({"cell": cell, "seeds": len(group), "budget_steps": int(group["budget_steps"].max()),
+                     "start_success": float(start.mean()), "final_success": float(group["final_success"].mean()),
+                     "final_min": float(group["final_success"].min()), "final_max": float(group["final_success"].max()),
+                     f"seeds_reaching_{target:g}": len(reached),
+                     "mean_steps_to_target": float(reached.mean()) if len(reached) else np.nan,
+                     "minutes_per_run": float(group["minutes"].mean())})
+    return pd.DataFrame(rows)
