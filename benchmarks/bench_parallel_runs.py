@@ -1,9 +1,10 @@
 """Runs per hour on this machine: seeds one after the other vs side by side in worker processes.
 
-    python benchmarks/bench_parallel_runs.py [--profile paper --base lift-gmm --steps 3000 --runs 2]
+    python benchmarks/bench_parallel_runs.py [--profile paper --base lift-gmm --steps 3000 --runs 2 \
+        --out results/benchmarks/parallel_runs.json]
 
 Plays ``--runs`` short residual-RL runs of ``--base`` (ours, distance to data; updates start at
-step 1000, so most steps include a SAC update) three ways and prints wall times and runs per
+step 1000, so most steps include a SAC update) three ways and writes wall times and runs per
 hour as JSON:
 
 * ``sequential-1``: one after the other, 1 torch thread;
@@ -30,6 +31,7 @@ import torch
 
 from uarrl.experiments.layout import Layout
 from uarrl.experiments.runs import RunSpec, run_experiment, run_experiments
+from uarrl.io import atomic_path
 
 
 def specs_for(args, variant: str) -> list[RunSpec]:
@@ -45,6 +47,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=3000)
     parser.add_argument("--runs", type=int, default=2)
     parser.add_argument("--eval-episodes", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=Path("results/benchmarks/parallel_runs.json"))
     args = parser.parse_args()
     source = Layout(args.profile)
     cores = mp.cpu_count()
@@ -65,12 +68,16 @@ def main() -> None:
                     run_experiment(spec, layout, device="cpu", progress=False)
             times[variant] = time.perf_counter() - start
             print(f"{variant}: {times[variant]:.0f} s", flush=True)
-    print(json.dumps({
+    report = json.dumps({
         "machine": f"{platform.processor() or platform.machine()}, {cores} cores", "base": args.base,
         "runs": args.runs, "steps_per_run": args.steps,
         "wall_s": {k: round(v, 1) for k, v in times.items()},
         "runs_per_hour": {k: round(3600 * args.runs / v, 1) for k, v in times.items()},
-    }, indent=2))
+        "env_steps_per_s": {k: round(args.runs * args.steps / v, 1) for k, v in times.items()},
+    }, indent=2)
+    print(report)
+    with atomic_path(args.out) as tmp:
+        Path(tmp).write_text(report + "\n")
 
 
 if __name__ == "__main__":
