@@ -56,7 +56,7 @@ def panel_figure(frame: pd.DataFrame, panels: dict[str, dict[str, str]], profile
         learning_curves(ax, frame[frame["cell"].isin(curves.values())], title=title)
         if i == 0:
             ax.legend(title=legend_title, fontsize=8)
-        elif ax.get_legend() is not None:  # seaborn draws none for a panel of one unnamed curve
+        else:
             ax.get_legend().remove()
     stamp(fig, profile, frame)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
