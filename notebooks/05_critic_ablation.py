@@ -36,17 +36,22 @@ import matplotlib.pyplot as plt
 import seaborn as sns
 
 from uarrl.experiments.layout import Layout
-from uarrl.experiments.results import load_labelled, summarize
+from uarrl.experiments.results import load_cells, summarize
 from uarrl.io import atomic_path
-from uarrl.plotting import panel_figure, save_figure
+from uarrl.plotting import learning_curves, save_figure, stamp
 
 sns.set_theme(style="whitegrid")
 layout = Layout(profile, root)
-curves = {label: cell for panel in panels.values() for label, cell in panel.items()}
-frame = load_labelled(layout.runs, curves)
+labels = {cell: label for curves in panels.values() for label, cell in curves.items()}
+frame = load_cells(layout.runs, list(labels)).assign(label=lambda f: f["cell"].map(labels))
 
 # %%
-fig = panel_figure(frame, panels, profile, legend_title="critic", width=5.2)
+fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 3.8), squeeze=False)
+for ax, (title, curves) in zip(axes[0], panels.items()):
+    learning_curves(ax, frame[frame["cell"].isin(curves.values())], title=title)
+    ax.legend(title="critic", fontsize=8)
+stamp(fig, profile, frame)
+fig.tight_layout(rect=(0, 0.04, 1, 1))
 save_figure(fig, layout.figures / "critic_ablation")
 plt.show()
 
@@ -54,7 +59,7 @@ plt.show()
 # Success at the start and the end of the budget, mean (min, max) over seeds:
 
 # %%
-table = summarize(frame, target_success).assign(critic=lambda t: t["cell"].map({c: l for l, c in curves.items()}))
+table = summarize(frame, target_success).assign(critic=lambda t: t["cell"].map(labels))
 with atomic_path(layout.results / "critic_ablation.csv") as tmp:
     table.to_csv(tmp, index=False)
 table

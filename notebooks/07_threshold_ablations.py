@@ -36,15 +36,16 @@ import pandas as pd
 import seaborn as sns
 
 from uarrl.experiments.layout import Layout
-from uarrl.experiments.results import cell_settings, load_labelled, summarize
+from uarrl.experiments.results import cell_settings, load_cells, summarize
 from uarrl.io import atomic_path
 from uarrl.plotting import learning_curves, save_figure, stamp
 
 sns.set_theme(style="whitegrid")
 layout = Layout(profile, root)
 rates = {cell: f"decay rate {cell_settings(layout.runs, cell)['decay_rate']:,.0f}" for cell in decay_rates}
-by_strategy = load_labelled(layout.runs, strategies)
-by_rate = load_labelled(layout.runs, {label: cell for cell, label in rates.items()})
+by_strategy = load_cells(layout.runs, list(strategies.values())).assign(
+    label=lambda f: f["cell"].map({c: l for l, c in strategies.items()}))
+by_rate = load_cells(layout.runs, decay_rates).assign(label=lambda f: f["cell"].map(rates))
 
 # %% [markdown]
 # ## Strategies: success and the share of base actions

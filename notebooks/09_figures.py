@@ -31,17 +31,25 @@ import matplotlib.pyplot as plt
 import seaborn as sns
 
 from uarrl.experiments.layout import Layout
-from uarrl.experiments.results import load_labelled, summarize
+from uarrl.experiments.results import load_cells, summarize
 from uarrl.io import atomic_path
-from uarrl.plotting import panel_figure, save_figure
+from uarrl.plotting import learning_curves, save_figure, stamp
 
 sns.set_theme(style="whitegrid")
 layout = Layout(profile, root)
-curves = {label: cell for panel in panels.values() for label, cell in panel.items()}
-frame = load_labelled(layout.runs, curves)
+labels = {cell: label for curves in panels.values() for label, cell in curves.items()}
+frame = load_cells(layout.runs, list(labels)).assign(label=lambda f: f["cell"].map(labels))
 
 # %%
-fig = panel_figure(frame, panels, profile, width=4.6)
+fig, axes = plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 3.8), squeeze=False)
+for i, (ax, (title, curves)) in enumerate(zip(axes[0], panels.items())):
+    learning_curves(ax, frame[frame["cell"].isin(curves.values())], title=title)
+    if i == 0:
+        ax.legend(fontsize=8)
+    else:
+        ax.get_legend().remove()
+stamp(fig, profile, frame)
+fig.tight_layout(rect=(0, 0.04, 1, 1))
 save_figure(fig, layout.figures / "gmm_success")
 plt.show()
 
@@ -50,7 +58,7 @@ plt.show()
 # seeds reached the target:
 
 # %%
-table = summarize(frame, target_success).assign(label=lambda t: t["cell"].map({c: l for l, c in curves.items()}))
+table = summarize(frame, target_success).assign(label=lambda t: t["cell"].map(labels))
 with atomic_path(layout.results / "summary.csv") as tmp:
     table.to_csv(tmp, index=False)
 table

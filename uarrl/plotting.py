@@ -5,7 +5,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import pandas as pd
 import seaborn as sns
 
@@ -46,18 +45,3 @@ def save_figure(fig, path_stem: str | Path, dpi: int = 120) -> list[Path]:
             fig.savefig(tmp, dpi=dpi, format=ext, bbox_inches="tight")
         paths.append(path)
     return paths
-
-
-def panel_figure(frame: pd.DataFrame, panels: dict[str, dict[str, str]], profile: str,
-                 legend_title: str | None = None, width: float = 4.8):
-    """One success panel per ``{title: {curve label: cell}}``, legend in the first, stamped."""
-    fig, axes = plt.subplots(1, len(panels), figsize=(width * len(panels), 3.8), squeeze=False)
-    for i, (ax, (title, curves)) in enumerate(zip(axes[0], panels.items())):
-        learning_curves(ax, frame[frame["cell"].isin(curves.values())], title=title)
-        if i == 0:
-            ax.legend(title=legend_title, fontsize=8)
-        else:
-            ax.get_legend().remove()
-    stamp(fig, profile, frame)
-    fig.tight_layout(rect=(0, 0.04, 1, 1))
-    return fig

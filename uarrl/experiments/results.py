@@ -84,9 +84,3 @@ def summarize(frame: pd.DataFrame, target: float) -> pd.DataFrame:
                      "mean_steps_to_target": float(reached.mean()) if len(reached) else np.nan,
                      "minutes_per_run": float(group["minutes"].mean())})
     return pd.DataFrame(rows)
-
-
-def load_labelled(runs_dir: str | Path, curves: dict[str, str]) -> pd.DataFrame:
-    """:func:`load_cells` for ``{curve label: cell}``, with the label in a ``label`` column."""
-    labels = {cell: label for label, cell in curves.items()}
-    return load_cells(runs_dir, list(labels)).assign(label=lambda f: f["cell"].map(labels))
