@@ -51,7 +51,8 @@ import seaborn as sns
 import torch
 
 from uarrl.agent import SACConfig
-from uarrl.algorithm import RunConfig, evaluate, gated_action, run
+from uarrl.algorithm import RunConfig, evaluate, executed_action, run
+from uarrl.gating import UncertaintyGate
 from uarrl.envs import make, make_demonstrations
 from uarrl.envs.point_gap import draw
 from uarrl.policies import GaussianMLPPolicy, train_bc
@@ -184,10 +185,11 @@ fig.savefig(figures / "quickstart_learning_curve.png", dpi=120)
 # ## 4. The learned policy
 
 # %%
-final_tau = schedule(total_steps)
 fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
 plot_paths(axes[0], rollouts(lambda o: base.act(o[None])[0], seed=seed), "base policy")
-plot_paths(axes[1], rollouts(lambda o: gated_action(agent, metric, o, base.act(o[None])[0], final_tau)[0], seed=seed),
+gated = UncertaintyGate(metric, schedule)  # Eq. 5 with tau at the last step
+plot_paths(axes[1], rollouts(lambda o: executed_action(agent, gated, o, base.act(o[None])[0], total_steps, True)[0],
+                             seed=seed),
            f"base + residual after {total_steps} steps")
 fig.tight_layout()
 fig.savefig(figures / "quickstart_rollouts.png", dpi=120)

@@ -94,9 +94,27 @@ def test_eq9_target_and_eq10_loss_by_hand(terminated, backup_entropy):
 
 def test_residual_mean_starts_at_zero():
     agent = make_agent()
-    a_r = agent.act(np.random.default_rng(0).normal(size=(5, OBS)), deterministic=True)
+    a_r = agent.residual(np.random.default_rng(0).normal(size=(5, OBS)), deterministic=True)
     assert np.all(a_r == 0.0)
-    assert agent.act(np.zeros((5, OBS))).std() > 0.01  # but exploration is stochastic
+    assert agent.residual(np.zeros((5, OBS))).std() > 0.01  # but exploration is stochastic
+
+
+def test_act_is_the_clipped_combined_action_scaled_by_the_residual_bound():
+    obs = np.random.default_rng(1).normal(size=(6, OBS))
+    a_b = np.random.default_rng(2).uniform(-1, 1, size=(6, ACT)).astype(np.float32)
+    for scale in (1.0, 0.1):
+        agent = make_agent(residual_scale=scale)
+        torch.manual_seed(3)
+        a_c, from_base = agent.act(obs, a_b)
+        torch.manual_seed(3)
+        a_r = agent.residual(obs)
+        np.testing.assert_allclose(a_c, np.clip(a_b + scale * a_r, -1, 1), rtol=0, atol=1e-7)
+        assert not from_base.any()
+        if scale < 1:  # Policy Decorator's bound: |a_c - a_b| <= alpha wherever a_c is not clipped
+            assert np.abs(a_c - a_b).max() <= scale + 1e-6
+        # the combined critic scores the same action the agent executes
+        a_r_t, a_b_t = torch.as_tensor(a_r), torch.as_tensor(a_b)
+        np.testing.assert_allclose(agent.critic_action(a_r_t, a_b_t).numpy(), a_c, atol=1e-7)
 
 
 def test_actor_step_leaves_critics_and_burn_in_leaves_actor():
@@ -134,9 +152,9 @@ def test_state_dict_round_trip():
     other.load_state_dict(agent.state_dict())
     obs = np.random.default_rng(0).normal(size=(4, OBS))
     torch.manual_seed(5)
-    a = agent.act(obs)
+    a = agent.residual(obs)
     torch.manual_seed(5)
-    np.testing.assert_array_equal(a, other.act(obs))
+    np.testing.assert_array_equal(a, other.residual(obs))
     with pytest.raises(ValueError, match="obs_dim, act_dim"):
         ResidualSAC(OBS + 1, ACT, SACConfig(hidden_sizes=(32, 32))).load_state_dict(agent.state_dict())
 
@@ -148,9 +166,11 @@ def test_bad_input_raises_clear_errors():
         SACConfig(utd_ratio=0)
     agent = make_agent()
     with pytest.raises(ValueError, match=r"shape \(B, 3\)"):
-        agent.act(np.zeros((2, 4)))
+        agent.residual(np.zeros((2, 4)))
     with pytest.raises(ValueError, match="NaN"):
-        agent.act(np.full((1, OBS), np.nan))
+        agent.residual(np.full((1, OBS), np.nan))
+    with pytest.raises(ValueError, match="residual_scale"):
+        SACConfig(residual_scale=0.0)
     batch = make_batch()
     batch["reward"][0] = float("nan")
     with pytest.raises(FloatingPointError, match="critic loss is nan"):

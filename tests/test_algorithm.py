@@ -60,7 +60,7 @@ def test_resumed_run_reproduces_the_uninterrupted_run(base_policy, distance, tmp
 def test_resume_with_other_settings_fails_clearly(base_policy, distance, tmp_path):
     short_run(base_policy, distance, tmp_path, total=300)
     other = SACConfig(hidden_sizes=(32, 32), batch_size=32, learning_starts=100, device="cpu", gamma=0.5)
-    with pytest.raises(ValueError, match=r"other settings \(sac.gamma\)"):
+    with pytest.raises(ValueError, match=r"other settings \(config.gamma\)"):
         short_run(base_policy, distance, tmp_path, total=600, sac=other)
 
 
@@ -122,5 +122,5 @@ def test_burn_in_executes_base_actions_and_trains_only_the_critic(base_policy, d
                          RunConfig(total_steps=400, eval_every=400, eval_episodes=2, seed=1, progress=False))
     assert records[-1]["train_base_action_fraction"] == 1.0
     assert np.isnan(records[-1]["actor_loss"]) and np.isfinite(records[-1]["critic_loss"])
-    assert np.all(agent.act(np.zeros((3, 2)), deterministic=True) == 0.0)  # actor never moved
+    assert np.all(agent.residual(np.zeros((3, 2)), deterministic=True) == 0.0)  # actor never moved
     assert agent.num_updates == 2 * (400 - 100 + 1)  # utd_ratio critic updates per step

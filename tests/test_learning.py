@@ -26,4 +26,4 @@ def test_uncertainty_aware_residual_rl_beats_the_base_policy(base_policy, distan
     assert final["base_action_fraction"] < 1.0
     assert np.isfinite(final["critic_loss"])
     # the residual is what improved: the learned residual's mean is no longer zero
-    assert np.abs(agent.act(np.array([[-0.8, 0.8]], np.float32), deterministic=True)).max() > 0.05
+    assert np.abs(agent.residual(np.array([[-0.8, 0.8]], np.float32), deterministic=True)).max() > 0.05

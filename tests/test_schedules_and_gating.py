@@ -3,7 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from uarrl.gating import gate
+from uarrl.algorithm import executed_action
+from uarrl.gating import UncertaintyGate
 from uarrl.schedules import Constant, ExponentialDecay, Progressive, make_schedule
 
 
@@ -40,28 +41,55 @@ def test_make_schedule_and_its_errors():
         ExponentialDecay(U=1.0, decay_rate=0)
 
 
+class FixedU:
+    """A metric that returns the given U for every state (counts its resets)."""
+
+    def __init__(self, u):
+        self.u, self.resets = u, 0
+
+    def reset(self):
+        self.resets += 1
+
+    def __call__(self, obs):
+        return np.full(len(obs), self.u)
+
+
+class ConstantResidual:
+    """An agent whose residual is fixed: a_c = clip(a_b + a_r)."""
+
+    def __init__(self, a_r):
+        self.a_r = np.asarray(a_r, np.float32)
+
+    def act(self, obs, a_b, deterministic=False):
+        return np.clip(a_b + self.a_r, -1, 1), np.zeros(len(a_b), bool)
+
+
 def test_eq5_at_and_around_the_threshold():
-    a_b = np.array([[0.1, 0.2]] * 3)
-    a_r = np.array([[0.3, -0.4]] * 3)
     tau = 0.5
-    u = np.array([tau - 1e-9, tau, tau + 1e-9])
-    a_c, used = gate(a_b, a_r, u, tau)
+    obs, a_b, agent = np.zeros(2, np.float32), np.array([0.1, 0.2], np.float32), ConstantResidual([0.3, -0.4])
+    outcomes = [executed_action(agent, UncertaintyGate(FixedU(u), Constant(tau)), obs, a_b, step=0)
+                for u in (tau - 1e-9, tau, tau + 1e-9)]
     # below tau: the base action alone; at and above tau: base + residual
-    assert used.tolist() == [False, True, True]
-    np.testing.assert_allclose(a_c[0], [0.1, 0.2])
-    np.testing.assert_allclose(a_c[1:], [[0.4, -0.2]] * 2)
+    assert [acted for _, acted in outcomes] == [False, True, True]
+    np.testing.assert_allclose(outcomes[0][0], [0.1, 0.2])
+    np.testing.assert_allclose([a for a, _ in outcomes[1:]], [[0.4, -0.2]] * 2, rtol=1e-6)
 
 
-def test_eq5_clips_the_combined_action_and_counts_base_steps():
-    a_b = np.array([[0.9, -0.9], [0.9, -0.9]])
-    a_r = np.array([[0.5, -0.5], [0.5, -0.5]])
-    a_c, used = gate(a_b, a_r, np.array([0.0, 1.0]), tau=0.5)
-    np.testing.assert_allclose(a_c, [[0.9, -0.9], [1.0, -1.0]])
-    assert 1.0 - used.mean() == 0.5  # fraction of base actions
+def test_eq5_follows_the_schedule_and_no_metric_means_no_gate():
+    gate = UncertaintyGate(FixedU(0.3), ExponentialDecay(U=1.0, decay_rate=100))
+    assert not gate(np.zeros(2), step=0) and gate(np.zeros(2), step=200)  # tau(200) = 0.135 < 0.3
+    assert gate.describe(100) == {"tau": pytest.approx(math.exp(-1))}
+    assert UncertaintyGate(None, Constant(0.0))(np.zeros(2), step=0)
+    metric = FixedU(0.0)
+    UncertaintyGate(metric, Constant(1.0)).reset(seed=3)
+    assert metric.resets == 1
 
 
-def test_gate_rejects_bad_shapes_and_nan():
-    with pytest.raises(ValueError, match="disagree"):
-        gate(np.zeros((2, 2)), np.zeros((2, 3)), np.zeros(2), 0.1)
+def test_combined_action_is_clipped_and_nan_uncertainty_fails():
+    agent = ConstantResidual([0.5, -0.5])
+    a_c, acted = executed_action(agent, UncertaintyGate(FixedU(1.0), Constant(0.5)), np.zeros(2),
+                                 np.array([0.9, -0.9], np.float32), step=0)
+    np.testing.assert_allclose(a_c, [1.0, -1.0])
+    assert acted
     with pytest.raises(ValueError, match="NaN"):
-        gate(np.zeros((1, 2)), np.zeros((1, 2)), np.array([np.nan]), 0.1)
+        UncertaintyGate(FixedU(np.nan), Constant(0.1))(np.zeros(2), step=0)

@@ -9,6 +9,9 @@ The actor pi_r(a_r | s) is a tanh Gaussian. The critic input is chosen by ``crit
 * ``"residual"`` (original residual RL): the critic scores the residual alone, Q(s, a_r) of
   Eq. 7; the stored residual is the one actually executed, ``a_c - a_b`` (zero where gated).
 
+``residual_scale`` bounds the residual: the executed action is ``clip(a_b + scale * a_r)``
+with a_r in [-1, 1] (1 for the paper's method; Policy Decorator's residual bound alpha).
+
 Equation numbers follow the paper (1: pi = pi_b + pi_r ... 9: target, 10: J_Q, 11: J_pi).
 """
 
@@ -52,6 +55,7 @@ class SACConfig:
     layer_norm: bool = True
     num_critics: int = 2
     critic_input: str = "combined"
+    residual_scale: float = 1.0  # Policy Decorator's bound alpha on the residual (ours: 1)
     backup_entropy: bool = True  # keep the -alpha log pi term of Eq. 9 (the authors drop it)
     log_std_bounds: tuple[float, float] = (-5.0, 2.0)
     utd_ratio: int = 1  # critic updates per environment step
@@ -66,6 +70,8 @@ class SACConfig:
             raise ValueError(
                 f"unknown critic_input {self.critic_input!r}; choose one of {CRITIC_INPUTS}"
             )
+        if self.residual_scale <= 0:
+            raise ValueError(f"SACConfig.residual_scale must be > 0, got {self.residual_scale}")
         for name in ("utd_ratio", "actor_every", "batch_size", "num_critics", "buffer_size"):
             if getattr(self, name) < 1:
                 raise ValueError(f"SACConfig.{name} must be >= 1, got {getattr(self, name)}")
@@ -135,17 +141,25 @@ class ResidualSAC:
         return self.log_alpha.exp()
 
     @torch.no_grad()
-    def act(self, obs: np.ndarray, deterministic: bool = False) -> np.ndarray:
+    def residual(self, obs: np.ndarray, deterministic: bool = False) -> np.ndarray:
         """Sample residual actions a_r ~ pi_r(. | s) for a batch ``(B, obs_dim)``."""
-        obs = check_obs(obs, self.obs_dim, "ResidualSAC.act")
+        obs = check_obs(obs, self.obs_dim, "ResidualSAC.residual")
         a_r, _ = self.actor(torch.as_tensor(obs, device=self.device), deterministic)
         return a_r.cpu().numpy()
+
+    def act(self, obs: np.ndarray, a_b: np.ndarray, deterministic: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """The combined actions ``a_c = clip(a_b + scale * a_r, -1, 1)`` (Eq. 1) and, per row,
+        whether a_c is the base action itself (never, for a residual agent)."""
+        a_r = self.residual(obs, deterministic)
+        a_c = np.clip(a_b + self.cfg.residual_scale * a_r, -1.0, 1.0)
+        return a_c, np.zeros(len(a_c), bool)
 
     def critic_action(self, a_r: torch.Tensor, a_b: torch.Tensor) -> torch.Tensor:
         """The action the critic scores for a residual a_r proposed on top of a_b."""
         if self.cfg.critic_input == "combined":
-            return (a_r + a_b).clamp(-1.0, 1.0)  # Eq. 8: Q(s, a_c), a_c = clip(a_b + a_r)
-        return a_r  # Eq. 7: Q(s, a_r)
+            # Eq. 8: Q(s, a_c), a_c = clip(a_b + a_r) (times Policy Decorator's bound)
+            return (self.cfg.residual_scale * a_r + a_b).clamp(-1.0, 1.0)
+        return self.cfg.residual_scale * a_r  # Eq. 7: Q(s, a_r)
 
     def q_values(self, critics: nn.ModuleList, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """``(num_critics, B)`` values of Q_i(s, action)."""

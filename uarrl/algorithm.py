@@ -1,4 +1,4 @@
-"""Algorithm 1 (uncertainty-aware residual RL) as one loop: :func:`run`.
+"""Algorithm 1 (uncertainty-aware residual RL) as one loop: :func:`run` calls :func:`learn`.
 
 Each environment step samples a_r ~ pi_r(s) and a_b ~ pi_b(s), computes tau (Eq. 6) and the
 base policy's uncertainty U(s) (Eq. 3 or 4), executes a_b where U(s) < tau and a_b + a_r
@@ -6,6 +6,18 @@ otherwise (Eq. 5), stores the transition and updates the residual SAC agent (Eqs
 Every ``eval_every`` steps it evaluates over ``eval_episodes`` episodes with the residual at
 its mean and the same gating, and appends one tidy record (with ``wall_s``, the run's wall
 time so far: the one field that differs between two runs of the same seed).
+
+:func:`learn` is that loop with its two method-specific parts passed in, so the off-policy
+baselines (:mod:`uarrl.baselines`) run in it unchanged:
+
+* the *agent* proposes the learner's action, ``agent.act(s, a_b) -> (a, from_base)``
+  (ResidualSAC: ``clip(a_b + a_r)``, Eq. 1; IBRL: the higher-valued of its own and a_b), and
+  learns from replayed batches, ``agent.update(batch, update_actor)``; its ``cfg`` carries
+  ``learning_starts, batch_size, utd_ratio, actor_every, critic_burn_in, buffer_size``;
+* the *switch* decides per step whether the learner's action or a_b is executed,
+  ``switch(s, step) -> bool`` (ours: Eq. 5's ``U(s) >= tau``, :class:`uarrl.gating.UncertaintyGate`;
+  Policy Decorator: a coin with probability min(step / H, 1)); ``switch.reset(seed)`` starts an
+  episode, ``switch.describe(step)`` is what a record logs about it (tau).
 
 Success terminates an episode (no bootstrap); the horizon truncates it (bootstrap from s').
 A run checkpoints at episode ends (networks, optimisers, buffer, RNG states, step) and a
@@ -27,7 +39,7 @@ import torch
 
 from uarrl.agent import ResidualSAC, SACConfig
 from uarrl.buffer import ReplayBuffer
-from uarrl.gating import gate
+from uarrl.gating import UncertaintyGate
 from uarrl.io import atomic_torch_save, load_checkpoint
 from uarrl.utils import progress_bar, seed_everything
 
@@ -47,6 +59,7 @@ class RunConfig:
     provenance: dict = field(default_factory=dict)  # what else a checkpoint must match (code, base policy)
     progress_desc: str = "residual RL"
     progress_position: int = 0  # line of the bar when runs share a terminal
+    eval_learner_only: bool = False  # also evaluate with the learner acting at every step (no switch)
 
     def __post_init__(self):
         for name in ("total_steps", "eval_every", "eval_episodes", "checkpoint_every"):
@@ -82,49 +95,49 @@ def episode_seed(seed: int, stream: int, index: int) -> int:
     return int(np.random.SeedSequence([seed, stream, index]).generate_state(1)[0])
 
 
-def start_episode(env, base, metric, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """Reset env, base policy and (stateful) uncertainty metric; return s_0 and a_b ~ pi_b(s_0)."""
+def start_episode(env, base, switch, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Reset env, base policy and switch (its metric may be stateful); return s_0 and a_b ~ pi_b(s_0)."""
     obs, _ = env.reset(seed=seed)
     base.reset()
-    if metric is not None:
-        metric.reset()
+    if switch is not None:
+        switch.reset(seed)
     return obs, base.act(obs[None])[0]
 
 
-def uncertainty_of(metric, obs: np.ndarray) -> np.ndarray:
-    """U(s) for one observation; without a metric every state counts as uncertain (plain RPL)."""
-    return np.full(1, np.inf) if metric is None else metric(obs[None])
+def executed_action(agent, switch, obs: np.ndarray, a_b: np.ndarray, step: int,
+                    deterministic: bool = False) -> tuple[np.ndarray, bool]:
+    """``(a_c, learner_acted)`` for one state: the learner's action where the switch lets it act.
 
-
-def gated_action(agent, metric, obs: np.ndarray, a_b: np.ndarray, tau: float,
-                 deterministic: bool = True) -> tuple[np.ndarray, bool]:
-    """Eq. 5 for one observation: ``(a_c, used_residual)``; ``agent=None`` means base only."""
+    ``agent=None`` plays the base policy alone; ``switch=None`` lets the learner act everywhere.
+    ``learner_acted`` is False when a_b was executed (also when the learner chose a_b itself).
+    """
     if agent is None:
         return a_b, False
-    a_r = agent.act(obs[None], deterministic)
-    a_c, used = gate(a_b[None], a_r, uncertainty_of(metric, obs), tau)
-    return a_c[0], bool(used[0])
+    a, from_base = agent.act(obs[None], a_b[None], deterministic)  # e.g. clip(a_b + a_r), Eq. 1
+    if switch is not None and not switch(obs, step):  # Eq. 5: base action where U(s) < tau
+        return a_b, False
+    return a[0], not from_base[0]
 
 
-def play_episode(env, base, metric=None, agent: ResidualSAC | None = None, tau: float = 0.0,
-                 seed: int = 0, record_obs: bool = False) -> dict:
+def play_episode(env, base, agent=None, switch=None, step: int = 0, seed: int = 0,
+                 record_obs: bool = False) -> dict:
     """One episode reset with ``seed``: success, return, steps, base-action steps (and the states).
 
-    The residual acts at its mean (``deterministic``) under the gate of Eq. 5 with threshold
-    ``tau``; ``agent=None`` plays the base policy alone. With ``record_obs`` the visited states
-    s_0 ... s_{T-1} come back as ``obs`` (T, obs_dim).
+    The learner acts deterministically (the residual at its mean) where ``switch`` lets it at
+    training step ``step`` (for ours: Eq. 5 with tau(step)); ``agent=None`` plays the base
+    policy alone. With ``record_obs`` the visited states s_0 ... s_{T-1} come back as ``obs``.
     """
-    obs, a_b = start_episode(env, base, metric, seed)
+    obs, a_b = start_episode(env, base, switch, seed)
     done, success, ret, steps, base_steps, visited = False, False, 0.0, 0, 0, []
     while not done:
         if record_obs:
             visited.append(obs)
-        a_c, used = gated_action(agent, metric, obs, a_b, tau)
+        a_c, learner_acted = executed_action(agent, switch, obs, a_b, step, deterministic=True)
         obs, reward, terminated, truncated, info = env.step(a_c)
         success |= bool(info.get("success", False))
         ret += reward
         steps += 1
-        base_steps += int(not used)
+        base_steps += int(not learner_acted)
         done = terminated or truncated
         if not done:
             a_b = base.act(obs[None])[0]
@@ -134,10 +147,10 @@ def play_episode(env, base, metric=None, agent: ResidualSAC | None = None, tau: 
     return out
 
 
-def evaluate(env, base, metric=None, agent: ResidualSAC | None = None, tau: float = 0.0,
-             episodes: int = 20, seed: int = 0) -> dict[str, float]:
+def evaluate(env, base, agent=None, switch=None, step: int = 0, episodes: int = 20,
+             seed: int = 0) -> dict[str, float]:
     """Success rate, mean return and fraction of base actions over seeded episodes (see play_episode)."""
-    results = [play_episode(env, base, metric, agent, tau, episode_seed(seed, 1, ep)) for ep in range(episodes)]
+    results = [play_episode(env, base, agent, switch, step, episode_seed(seed, 1, ep)) for ep in range(episodes)]
     return {
         "success_rate": float(np.mean([r["success"] for r in results])),
         "return_mean": float(np.mean([r["return"] for r in results])),
@@ -147,14 +160,26 @@ def evaluate(env, base, metric=None, agent: ResidualSAC | None = None, tau: floa
 
 def run(env, eval_env, base, metric, schedule, sac: SACConfig | None = None,
         cfg: RunConfig | None = None, resume: bool = True) -> tuple[list[dict], ResidualSAC]:
-    """Algorithm 1. Returns one record per evaluation (also at step 0 and at the end) and the agent.
+    """Algorithm 1 with a residual SAC agent. Returns one record per evaluation and the agent.
 
     ``metric`` is an uncertainty metric (``metric(obs) -> U``) or ``None`` for residual RL
     without gating; ``schedule(step) -> tau``. With ``cfg.checkpoint_path`` set and
     ``resume=True``, an existing checkpoint there is continued (a larger ``total_steps`` is
     allowed; every other setting must match).
     """
-    sac, cfg = sac or SACConfig(), cfg or RunConfig()
+    sac = sac or SACConfig()
+    return learn(env, eval_env, base, lambda obs_dim, act_dim: ResidualSAC(obs_dim, act_dim, sac),
+                 UncertaintyGate(metric, schedule), cfg, resume)
+
+
+def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
+          resume: bool = True) -> tuple[list[dict], object]:
+    """The loop of Algorithm 1 for any agent and switch (see the module docstring).
+
+    ``make_agent(obs_dim, act_dim)`` builds the agent after the run is seeded, so its initial
+    weights are the seed's.
+    """
+    cfg = cfg or RunConfig()
     obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
     if (base.obs_dim, base.act_dim) != (obs_dim, act_dim):
         raise ValueError(
@@ -162,10 +187,11 @@ def run(env, eval_env, base, metric, schedule, sac: SACConfig | None = None,
             f"environment's (obs {obs_dim}, act {act_dim})"
         )
     seed_everything(cfg.seed)
-    agent = ResidualSAC(obs_dim, act_dim, sac)
-    buffer = ReplayBuffer(obs_dim, act_dim, sac.buffer_size, seed=cfg.seed)
-    eval_base, eval_metric = copy.deepcopy(base), copy.deepcopy(metric)  # own recurrent state
-    fingerprint = _fingerprint(sac, cfg, schedule, metric)
+    agent = make_agent(obs_dim, act_dim)
+    hp = agent.cfg
+    buffer = ReplayBuffer(obs_dim, act_dim, hp.buffer_size, seed=cfg.seed)
+    eval_base, eval_switch = copy.deepcopy(base), copy.deepcopy(switch)  # own recurrent state
+    fingerprint = _fingerprint(agent, cfg, switch)
     step, episode, records, stats, wall_before = 0, 0, [], _Stats(), 0.0
     ckpt = Path(cfg.checkpoint_path) if cfg.checkpoint_path else None
     if ckpt is not None and resume and ckpt.exists():
@@ -177,46 +203,46 @@ def run(env, eval_env, base, metric, schedule, sac: SACConfig | None = None,
     next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
 
     def record(at_step: int) -> None:
-        tau = schedule(at_step)
-        result = evaluate(eval_env, eval_base, eval_metric, agent, tau, cfg.eval_episodes, cfg.seed)
-        records.append({"step": at_step, **result, "tau": tau, "episodes": episode, **stats.summary(),
+        result = evaluate(eval_env, eval_base, agent, eval_switch, at_step, cfg.eval_episodes, cfg.seed)
+        if cfg.eval_learner_only:
+            result["learner_success_rate"] = evaluate(eval_env, eval_base, agent, None, at_step,
+                                                      cfg.eval_episodes, cfg.seed)["success_rate"]
+        about = switch.describe(at_step)
+        records.append({"step": at_step, **result, **about, "episodes": episode, **stats.summary(),
                         "wall_s": wall()})
-        bar.set_postfix(success=result["success_rate"], tau=f"{tau:.3g}", refresh=False)
+        bar.set_postfix(success=result["success_rate"], **{k: f"{v:.3g}" for k, v in about.items()}, refresh=False)
 
     bar = progress_bar(total=cfg.total_steps, initial=step, desc=cfg.progress_desc, disable=not cfg.progress,
                        mininterval=cfg.progress_mininterval, position=cfg.progress_position)
-    s, a_b = start_episode(env, base, metric, episode_seed(cfg.seed, 0, episode))  # a_b ~ pi_b(s_0)
+    s, a_b = start_episode(env, base, switch, episode_seed(cfg.seed, 0, episode))  # a_b ~ pi_b(s_0)
     while step < cfg.total_steps:
         if step % cfg.eval_every == 0:
             record(step)
             stats = _Stats()
-        a_r = agent.act(s[None])  # a_r ~ pi_r(s_t)
-        tau = schedule(step)  # Eq. 6
-        burn_in = step < sac.critic_burn_in
-        if burn_in:  # critic-only burn-in: execute the base action
-            a_c, used = a_b[None], np.zeros(1, bool)
-        else:
-            u = uncertainty_of(metric, s)  # Eq. 3 or Eq. 4
-            a_c, used = gate(a_b[None], a_r, u, tau)  # Eq. 5
-        s_next, r, terminated, truncated, info = env.step(a_c[0])
+        a, from_base = agent.act(s[None], a_b[None])  # a_r ~ pi_r(s_t); ours: a = clip(a_b + a_r)
+        burn_in = step < hp.critic_burn_in  # critic-only burn-in: execute the base action
+        # Eq. 5: the switch compares U(s_t) (Eq. 3 or 4) with tau (Eq. 6) for ours.
+        learner_acts = not burn_in and switch(s, step)
+        a_c = a[0] if learner_acts else a_b
+        s_next, r, terminated, truncated, info = env.step(a_c)
         a_b_next = base.act(s_next[None])[0]  # a'_b ~ pi_b(s_t+1), executed next if not done
         # Success terminates (no bootstrap); a time-out only truncates, so terminated stays 0.
-        buffer.add(s, a_c[0], a_b, r, s_next, a_b_next, terminated)
+        buffer.add(s, a_c, a_b, r, s_next, a_b_next, terminated)
         step += 1
         stats.steps += 1
-        stats.base_steps += int(not used[0])
+        stats.base_steps += int(not learner_acts or bool(from_base[0]))
 
-        if step >= sac.learning_starts and len(buffer) >= sac.batch_size:
-            for _ in range(sac.utd_ratio):  # Eqs. 9-11
-                update_actor = not burn_in and agent.num_updates % sac.actor_every == 0
-                stats.add_losses(agent.update(buffer.sample(sac.batch_size, agent.device), update_actor))
+        if step >= hp.learning_starts and len(buffer) >= hp.batch_size:
+            for _ in range(hp.utd_ratio):  # Eqs. 9-11
+                update_actor = not burn_in and agent.num_updates % hp.actor_every == 0
+                stats.add_losses(agent.update(buffer.sample(hp.batch_size, agent.device), update_actor))
 
         if terminated or truncated:
             episode += 1
             if ckpt is not None and step >= next_checkpoint:
                 _save(ckpt, fingerprint, step, episode, records, stats, agent, buffer, wall())
                 next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
-            s, a_b = start_episode(env, base, metric, episode_seed(cfg.seed, 0, episode))
+            s, a_b = start_episode(env, base, switch, episode_seed(cfg.seed, 0, episode))
         else:
             s, a_b = s_next, a_b_next
         bar.update()
@@ -226,12 +252,11 @@ def run(env, eval_env, base, metric, schedule, sac: SACConfig | None = None,
     return records, agent
 
 
-def _fingerprint(sac: SACConfig, cfg: RunConfig, schedule, metric) -> dict:
+def _fingerprint(agent, cfg: RunConfig, switch) -> dict:
     """Settings a resumed run must share with the run that wrote the checkpoint."""
     run_cfg = {k: v for k, v in asdict(cfg).items()
                if k not in ("total_steps", "checkpoint_path") and not k.startswith("progress")}
-    return {"sac": asdict(sac), "run": run_cfg, "schedule": repr(schedule),
-            "metric": type(metric).__name__}
+    return {"agent": type(agent).__name__, "config": asdict(agent.cfg), "run": run_cfg, "switch": repr(switch)}
 
 
 def _save(path: Path, fingerprint, step, episode, records, stats, agent, buffer, wall_s) -> None:

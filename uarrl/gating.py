@@ -1,24 +1,39 @@
-"""Eq. 5: execute the base action where the base policy is confident, else base + residual."""
+"""Eq. 5: execute the base action where the base policy is confident, else base + residual.
+
+The combined action itself, ``a_c = clip(a_b + a_r, -1, 1)``, is the agent's
+(:meth:`uarrl.agent.ResidualSAC.act`); the gate only decides which of a_b and a_c is executed.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
 
-def gate(a_b: np.ndarray, a_r: np.ndarray, uncertainty: np.ndarray, tau: float):
-    """Return ``(a_c, use_residual)`` for batches ``a_b, a_r: (B, A)`` and ``uncertainty: (B,)``.
+class UncertaintyGate:
+    """Eq. 5 as the switch of :func:`uarrl.algorithm.learn`: the residual acts where U(s) >= tau(step).
 
-    ``a_c = a_b`` where ``uncertainty < tau`` and ``clip(a_b + a_r, -1, 1)`` otherwise (Eq. 5);
-    ``use_residual`` marks the rows that used the residual, so the fraction of base actions
-    can be logged. Actions live in the normalised box [-1, 1]; ``a_c`` is clipped to it.
+    ``metric`` maps observations ``(B, obs_dim)`` to U (Eq. 3 or 4); ``metric=None`` counts
+    every state as uncertain, so the residual always acts (residual RL without a gate).
+    ``schedule(step) -> tau`` is Eq. 6 or an ablation's threshold.
     """
-    uncertainty = np.asarray(uncertainty)
-    if a_b.shape != a_r.shape or uncertainty.shape != a_b.shape[:1]:
-        raise ValueError(
-            f"gate: a_b {a_b.shape}, a_r {a_r.shape} and uncertainty {uncertainty.shape} disagree"
-        )
-    if np.isnan(uncertainty).any():
-        raise ValueError("gate: uncertainty is NaN")
-    use_residual = ~(uncertainty < tau)  # Eq. 5: base only if uncertainty < tau
-    a_c = np.where(use_residual[:, None], a_b + a_r, a_b)
-    return np.clip(a_c, -1.0, 1.0), use_residual
+
+    def __init__(self, metric, schedule):
+        self.metric, self.schedule = metric, schedule
+
+    def reset(self, seed: int) -> None:
+        if self.metric is not None:
+            self.metric.reset()  # a metric over recurrent policies starts the episode afresh
+
+    def __call__(self, obs: np.ndarray, step: int) -> bool:
+        if self.metric is None:
+            return True
+        u = np.asarray(self.metric(obs[None]))
+        if np.isnan(u).any():
+            raise ValueError("UncertaintyGate: uncertainty is NaN")
+        return not bool(u[0] < self.schedule(step))  # Eq. 5: base only if U(s) < tau
+
+    def describe(self, step: int) -> dict[str, float]:
+        return {"tau": float(self.schedule(step))}
+
+    def __repr__(self) -> str:
+        return f"UncertaintyGate({type(self.metric).__name__}, {self.schedule!r})"
