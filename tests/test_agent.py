@@ -2,6 +2,8 @@ import numpy as np
 import pytest
 import torch
 
+import uarrl.agent
+
 from uarrl.agent import ResidualSAC, SACConfig
 
 OBS, ACT, B = 3, 2, 16
@@ -39,24 +41,24 @@ class FixedActor(torch.nn.Module):
         return self.a_r, self.log_prob
 
 
-def spy_on_critics(agent):
+def spy_on_critics(agent, monkeypatch):
     seen = []
-    original = agent.q_values
+    original = uarrl.agent.q_values
 
     def q_values(critics, obs, action):
         seen.append(("target" if critics is agent.target_critics else "online", action.detach().clone()))
         return original(critics, obs, action)
 
-    agent.q_values = q_values
+    monkeypatch.setattr(uarrl.agent, "q_values", q_values)
     return seen
 
 
 @pytest.mark.parametrize("critic_input", ["combined", "residual"])
-def test_eqs_9_to_11_see_the_right_action(critic_input):
+def test_eqs_9_to_11_see_the_right_action(critic_input, monkeypatch):
     agent = make_agent(critic_input)
     agent.actor = FixedActor()
     batch = make_batch()
-    seen = spy_on_critics(agent)
+    seen = spy_on_critics(agent, monkeypatch)
     agent.critic_loss(batch)
     agent.actor_loss(batch)
     (t_kind, t_act), (q_kind, q_act), (pi_kind, pi_act) = seen

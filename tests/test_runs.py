@@ -77,6 +77,37 @@ def test_cell_specs_from_params():
         cell_specs("lift-gmm", "rpl", "default", {k: v for k, v in settings.items() if k != "sac"})
 
 
+def test_baseline_cells_from_params():
+    settings = {"seeds": [0], "total_steps": {"lift-gmm": 100}, "eval_every": 50, "eval_episodes": 2,
+                "decay_rate": {"lift-gmm": 40}, "checkpoint_every": 10, "sac": {"batch_size": 8},
+                "policy_decorator": {"alpha": {"lift-gmm": 0.2}, "H": {"lift-gmm": 600}},
+                "ibrl": {"hidden_sizes": [64]},
+                "conditions": {"default": {}, "alpha-0.05": {"alpha": 0.05}, "greedy": {"ibrl": {"beta": 1e9}}}}
+    pd_spec = cell_specs("lift-gmm", "policy-decorator", "default", settings)[0]
+    assert (pd_spec.alpha, pd_spec.H, pd_spec.cell) == (0.2, 600, "lift-gmm_policy-decorator")
+    assert cell_specs("lift-gmm", "policy-decorator", "alpha-0.05", settings)[0].alpha == 0.05
+    greedy = cell_specs("lift-gmm", "ibrl-rpl", "greedy", settings)[0]
+    assert greedy.ibrl == {"hidden_sizes": [64], "beta": 1e9} and greedy.run_id == "lift-gmm_ibrl-rpl_greedy_s0"
+    with pytest.raises(ValueError, match=r"missing \['policy_decorator'\]"):
+        cell_specs("lift-gmm", "policy-decorator", "default",
+                   {k: v for k, v in settings.items() if k != "policy_decorator"})
+    with pytest.raises(ValueError, match="policy_decorator.alpha has no value for base 'can-gmm'"):
+        cell_specs("can-gmm", "policy-decorator", "default", {**settings, "total_steps": {"can-gmm": 1},
+                                                              "decay_rate": {"can-gmm": 1}})
+
+
+@pytest.mark.parametrize("method", ["policy-decorator", "ibrl", "ibrl-rpl"])
+def test_baselines_run_through_the_runner(setup, method):
+    spec, frame = run(setup, method=method, alpha=0.1, H=30, ibrl={**SAC, "hidden_sizes": [8]})
+    assert spec.run_id == f"lift-mlp_{method}_s0" and set(frame["metric"]) == {"none"}
+    on_disk = pd.read_csv(setup.runs / spec.cell / f"{spec.run_id}.csv")
+    assert list(on_disk.columns[: len(COLUMNS)]) == COLUMNS and on_disk["step"].tolist() == [0, 60]
+    assert np.isfinite(on_disk["critic_loss"].iloc[-1])
+    if method == "policy-decorator":  # no threshold; both evaluations recorded
+        assert on_disk["tau"].isna().all() and on_disk["residual_probability"].tolist() == [0.0, 1.0]
+        assert on_disk["learner_success_rate"].between(0, 1).all()
+
+
 def test_parallel_workers_run_every_seed(setup):
     specs = [RunSpec(base="lift-mlp", method="rpl", seed=s, total_steps=30, eval_every=30, eval_episodes=1,
                      sac=SAC, condition="parallel") for s in (0, 1)]
@@ -92,11 +123,11 @@ def test_rpl_has_no_gate(setup):
 
 
 def test_bad_specs_and_missing_calibration(setup, tmp_path):
-    with pytest.raises(ValueError, match="unknown method 'dppo'"):
-        RunSpec(base="lift-mlp", method="dppo")
+    with pytest.raises(ValueError, match="unknown method 'bc'"):
+        RunSpec(base="lift-mlp", method="bc")
     with pytest.raises(ValueError, match="metric must be 'distance' or 'ensemble'"):
         RunSpec(base="lift-mlp", metric="entropy")
-    with pytest.raises(ValueError, match=r"unknown SAC settings \['lr'\]"):
+    with pytest.raises(ValueError, match=r"unknown sac settings \['lr'\]"):
         RunSpec(base="lift-mlp", sac={"lr": 1e-3})
     with pytest.raises(ValueError, match=r"unknown settings \['steps'\]"):
         RunSpec.from_params({"base": "lift-mlp", "steps": 10})

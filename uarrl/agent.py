@@ -90,6 +90,21 @@ def mlp(in_dim: int, hidden: tuple[int, ...], layer_norm: bool, out_dim: int | N
     return nn.Sequential(*layers)
 
 
+def q_values(critics: nn.ModuleList, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+    """``(num_critics, B)`` values of Q_i(s, action)."""
+    x = torch.cat([obs, action], dim=-1)
+    return torch.stack([q(x).squeeze(-1) for q in critics])
+
+
+def check_finite(agent: str, name: str, loss: torch.Tensor, update: int) -> None:
+    """One clear error for a NaN/inf loss instead of silently diverging weights."""
+    if not torch.isfinite(loss):
+        raise FloatingPointError(
+            f"{agent}: {name} loss is {loss.item()} at update {update}; "
+            "look for NaN/inf in rewards or observations, or lower the learning rates"
+        )
+
+
 class ResidualActor(nn.Module):
     """Tanh-Gaussian pi_r(a_r | s). The mean head starts at zero, so a_r starts at 0 in mean."""
 
@@ -161,15 +176,10 @@ class ResidualSAC:
             return (self.cfg.residual_scale * a_r + a_b).clamp(-1.0, 1.0)
         return self.cfg.residual_scale * a_r  # Eq. 7: Q(s, a_r)
 
-    def q_values(self, critics: nn.ModuleList, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        """``(num_critics, B)`` values of Q_i(s, action)."""
-        x = torch.cat([obs, action], dim=-1)
-        return torch.stack([q(x).squeeze(-1) for q in critics])
-
     def critic_loss(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
         with torch.no_grad():
             a_r_next, log_prob_next = self.actor(batch["next_obs"])  # a'_r ~ pi_r(. | s')
-            q_next = self.q_values(
+            q_next = q_values(
                 self.target_critics, batch["next_obs"], self.critic_action(a_r_next, batch["next_a_b"])
             ).min(dim=0).values
             if self.cfg.backup_entropy:
@@ -180,19 +190,19 @@ class ResidualSAC:
             taken = batch["a_c"]  # Eq. 10: Q_i(s, a_c) with the stored combined action
         else:
             taken = batch["a_c"] - batch["a_b"]  # the residual actually executed
-        q = self.q_values(self.critics, batch["obs"], taken)
+        q = q_values(self.critics, batch["obs"], taken)
         return ((q - y) ** 2).mean(dim=1).sum()  # sum over critics i of J_Q(phi_i)
 
     def actor_loss(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
         a_r, log_prob = self.actor(batch["obs"])  # a_r ~ pi_r(. | s)
-        q = self.q_values(self.critics, batch["obs"], self.critic_action(a_r, batch["a_b"])).min(dim=0).values
+        q = q_values(self.critics, batch["obs"], self.critic_action(a_r, batch["a_b"])).min(dim=0).values
         # Eq. 11 (as a loss to minimise): alpha log pi_r(a_r | s) - Q(s, a_r + a_b)
         return (self.alpha.detach() * log_prob - q).mean(), log_prob.detach()
 
     def update(self, batch: dict[str, torch.Tensor], update_actor: bool = True) -> dict[str, float]:
         """One critic step (Eq. 10), optionally one actor (Eq. 11) and temperature step, then Polyak."""
         critic_loss = self.critic_loss(batch)
-        self._check_finite("critic", critic_loss)
+        check_finite("ResidualSAC", "critic", critic_loss, self.num_updates)
         self.critic_opt.zero_grad(set_to_none=True)
         critic_loss.backward()
         self.critic_opt.step()
@@ -201,7 +211,7 @@ class ResidualSAC:
         if update_actor:
             self.critics.requires_grad_(False)  # the actor step must not move the critics
             actor_loss, log_prob = self.actor_loss(batch)
-            self._check_finite("actor", actor_loss)
+            check_finite("ResidualSAC", "actor", actor_loss, self.num_updates)
             self.actor_opt.zero_grad(set_to_none=True)
             actor_loss.backward()
             self.actor_opt.step()
@@ -217,13 +227,6 @@ class ResidualSAC:
                 p_targ.lerp_(p, self.cfg.polyak)
         self.num_updates += 1
         return info
-
-    def _check_finite(self, name: str, loss: torch.Tensor) -> None:
-        if not torch.isfinite(loss):
-            raise FloatingPointError(
-                f"ResidualSAC: {name} loss is {loss.item()} at update {self.num_updates}; "
-                "look for NaN/inf in rewards or observations, or lower the learning rates"
-            )
 
     def state_dict(self) -> dict:
         return {

@@ -7,8 +7,10 @@ runs Algorithm 1 (:func:`uarrl.algorithm.run`) with a checkpoint, so an interrup
 Its evaluation records become one tidy CSV with :data:`COLUMNS` first, in the folder of its
 *cell* (base, method, condition), one file per seed: ``results/<profile>/runs/<cell>/<run_id>.csv``.
 
-Methods: ``ours`` (the gate of Eq. 5 with ``metric`` distance or ensemble) and ``rpl``
-(residual RL with the combined-action critic and no gate: every step executes a_b + a_r).
+Methods: ``ours`` (the gate of Eq. 5 with ``metric`` distance or ensemble) and the baselines
+of :mod:`uarrl.baselines`: ``rpl`` (residual RL with the combined-action critic and no gate:
+every step executes a_b + a_r), ``policy-decorator``, ``ibrl`` and ``ibrl-rpl``. All run in the
+same loop (:func:`uarrl.algorithm.learn`) with the same replay and evaluation.
 A ``condition`` names an ablation setting (``residual-critic``, ``tau-constant``, ...);
 ``default`` is the paper's method as is.
 """
@@ -24,20 +26,24 @@ from pathlib import Path
 import pandas as pd
 import torch
 
-from uarrl.agent import SACConfig
 import uarrl
-from uarrl.algorithm import CheckpointMismatch, RunConfig, run
+from uarrl.agent import ResidualSAC, SACConfig
+from uarrl.algorithm import CheckpointMismatch, RunConfig, learn
+from uarrl.baselines import ibrl_rpl, policy_decorator, rpl
+from uarrl.baselines.ibrl import IBRL, IBRLConfig
 from uarrl.envs import make
 from uarrl.experiments.base_policies import BasePolicySpec, file_sha256, load_training_data
 from uarrl.experiments.calibration import make_metric
 from uarrl.experiments.layout import Layout
 from uarrl.io import atomic_path
 from uarrl.policies import load_policy
+from uarrl.gating import UncertaintyGate
 from uarrl.schedules import Constant, ExponentialDecay
 from uarrl.utils import from_params
 
-METHODS = ("ours", "rpl")
-LEARNING_CODE = ("algorithm", "agent", "buffer", "gating", "schedules", "uncertainty")  # uarrl modules
+METHODS = ("ours", "rpl", "policy-decorator", "ibrl", "ibrl-rpl")
+LEARNING_CODE = ("algorithm", "agent", "buffer", "gating", "schedules", "uncertainty",  # uarrl modules
+                 "baselines/rpl", "baselines/policy_decorator", "baselines/ibrl", "baselines/ibrl_rpl")
 
 
 def code_version() -> str:
@@ -50,9 +56,10 @@ COLUMNS = ["task", "base", "method", "metric", "seed", "step", "success_rate", "
 
 
 def split_method(label: str) -> tuple[str, str]:
-    """``"ours-distance"`` -> ``("ours", "distance")``; ``"rpl"`` -> ``("rpl", "none")``."""
-    method, _, metric = label.partition("-")
-    return method, metric or "none"
+    """``"ours-distance"`` -> ``("ours", "distance")``; a baseline has no metric: ``"ibrl"`` -> ``("ibrl", "none")``."""
+    if label.startswith("ours-"):
+        return "ours", label.removeprefix("ours-")
+    return label, "none"
 
 
 @dataclass
@@ -72,24 +79,29 @@ class RunSpec:
     minimum: float = 0.0  # exponential decay to a minimum threshold, as a fraction of U (ablation)
     U: float | None = None  # None: the calibrated U of (base, metric)
     checkpoint_every: int = 10_000
-    sac: dict = field(default_factory=dict)
+    sac: dict = field(default_factory=dict)  # ours, rpl, policy-decorator
+    alpha: float = 0.1  # policy-decorator: residual bound
+    H: float = 400_000  # policy-decorator: progressive exploration reaches 1 at step H
+    ibrl: dict = field(default_factory=dict)  # ibrl, ibrl-rpl: overrides of IBRLConfig
 
     def __post_init__(self):
         if self.method not in METHODS:
             raise ValueError(f"run spec: unknown method {self.method!r}; choose from {METHODS}")
         if self.method == "ours" and self.metric not in ("distance", "ensemble"):
             raise ValueError(f"run spec: metric must be 'distance' or 'ensemble' for ours, got {self.metric!r}")
-        if self.method == "rpl":
+        if self.method != "ours":
             self.metric = "none"
         if self.schedule not in ("exponential", "constant"):
             raise ValueError(f"run spec: schedule must be 'exponential' or 'constant', got {self.schedule!r}")
         if not 0.0 <= self.minimum <= 1.0:
             raise ValueError(f"run spec: minimum is a fraction of U in [0, 1], got {self.minimum}")
-        if not self.condition.replace("-", "").isalnum():
-            raise ValueError(f"run spec: condition must be a short name like 'tau-constant', got {self.condition!r}")
-        unknown = sorted(set(self.sac) - {f.name for f in fields(SACConfig)})
-        if unknown:
-            raise ValueError(f"run spec: unknown SAC settings {unknown}")
+        if not self.condition.replace("-", "").replace(".", "").isalnum():
+            raise ValueError(f"run spec: condition must be a short name like 'tau-constant' or 'alpha-0.05', "
+                             f"got {self.condition!r}")
+        for name, config in (("sac", SACConfig), ("ibrl", IBRLConfig)):
+            unknown = sorted(set(getattr(self, name)) - {f.name for f in fields(config)})
+            if unknown:
+                raise ValueError(f"run spec: unknown {name} settings {unknown}")
 
     @classmethod
     def from_params(cls, params: dict) -> "RunSpec":
@@ -98,7 +110,7 @@ class RunSpec:
     @property
     def cell(self) -> str:
         """The seeds of one (base, method, condition) share a cell: one curve with a band."""
-        method = self.method if self.method == "rpl" else f"{self.method}-{self.metric}"
+        method = f"ours-{self.metric}" if self.method == "ours" else self.method
         return f"{self.base}_{method}" + ("" if self.condition == "default" else f"_{self.condition}")
 
     @property
@@ -108,6 +120,7 @@ class RunSpec:
 
 CELL_SETTINGS = ("seeds", "total_steps", "eval_every", "eval_episodes", "decay_rate", "checkpoint_every", "sac",
                  "conditions")
+METHOD_SETTINGS = {"policy-decorator": "policy_decorator", "ibrl": "ibrl", "ibrl-rpl": "ibrl"}
 
 
 def cell_specs(base: str, method: str, condition: str, settings: dict) -> list[RunSpec]:
@@ -115,9 +128,15 @@ def cell_specs(base: str, method: str, condition: str, settings: dict) -> list[R
 
     ``settings`` holds :data:`CELL_SETTINGS`: ``total_steps`` and ``decay_rate`` map base policy
     names to values (a budget per task); ``conditions`` maps condition names to overrides of
-    RunSpec fields, of ``seeds``, ``sac`` (merged) or ``decay_scale`` (multiplies the decay rate).
+    RunSpec fields, of ``seeds``, ``sac`` and ``ibrl`` (merged) or ``decay_scale`` (multiplies
+    the decay rate). A baseline's own settings (:data:`METHOD_SETTINGS`) are needed only for it:
+    ``policy_decorator`` maps ``alpha`` and ``H`` to a value per base policy, ``ibrl`` holds
+    IBRLConfig fields.
     """
     missing = sorted(set(CELL_SETTINGS) - set(settings))
+    method, metric = split_method(method)
+    if method in METHOD_SETTINGS and METHOD_SETTINGS[method] not in settings:
+        missing.append(METHOD_SETTINGS[method])
     if missing:
         raise ValueError(f"run settings: missing {missing}")
     conditions = settings["conditions"]
@@ -127,19 +146,24 @@ def cell_specs(base: str, method: str, condition: str, settings: dict) -> list[R
     seeds = overrides.pop("seeds", settings["seeds"])
     scale = overrides.pop("decay_scale", 1.0)
     sac = {**settings["sac"], **overrides.pop("sac", {})}
+    ibrl = {**settings.get("ibrl", {}), **overrides.pop("ibrl", {})}
 
-    def for_base(name: str):
-        table = settings[name]
+    def for_base(table: dict, name: str):
         if base not in table:
             raise ValueError(f"run settings: {name} has no value for base {base!r}; it has {sorted(table)}")
         return table[base]
 
-    method, metric = split_method(method)
     fields_ = {"base": base, "method": method, "metric": metric, "condition": condition,
-               "total_steps": for_base("total_steps"), "eval_every": settings["eval_every"],
-               "eval_episodes": settings["eval_episodes"], "decay_rate": for_base("decay_rate") * scale,
-               "checkpoint_every": settings["checkpoint_every"], "sac": sac, **overrides}
-    return [RunSpec.from_params({**fields_, "seed": seed}) for seed in seeds]
+               "total_steps": for_base(settings["total_steps"], "total_steps"), "eval_every": settings["eval_every"],
+               "eval_episodes": settings["eval_episodes"],
+               "decay_rate": for_base(settings["decay_rate"], "decay_rate") * scale,
+               "checkpoint_every": settings["checkpoint_every"], "sac": sac}
+    if method == "policy-decorator":
+        fields_.update({name: for_base(settings["policy_decorator"][name], f"policy_decorator.{name}")
+                        for name in ("alpha", "H")})
+    if method in ("ibrl", "ibrl-rpl"):
+        fields_["ibrl"] = ibrl
+    return [RunSpec.from_params({**fields_, **overrides, "seed": seed}) for seed in seeds]
 
 
 def calibrated_threshold(calibration_path, base: str, metric: str) -> float:
@@ -151,6 +175,26 @@ def calibrated_threshold(calibration_path, base: str, metric: str) -> float:
     if metric not in table.get(base, {}):
         raise ValueError(f"{path} has no U for base {base!r} and metric {metric!r}; calibrated: {table}")
     return float(table[base][metric])
+
+
+def method_parts(spec: RunSpec, base, base_spec: BasePolicySpec, layout: Layout, device: str):
+    """The agent factory and the switch of ``spec``'s method (see :func:`uarrl.algorithm.learn`)."""
+    sac = SACConfig(**{**spec.sac, "device": device})
+    if spec.method == "ours":
+        metric = make_metric(spec.metric, base, load_training_data(base_spec, layout.data)["obs"], device=device)
+        U = spec.U if spec.U is not None else calibrated_threshold(layout.calibration, spec.base, spec.metric)
+        schedule = (ExponentialDecay(U, spec.decay_rate, spec.minimum * U) if spec.schedule == "exponential"
+                    else Constant(U))
+        return (lambda obs_dim, act_dim: ResidualSAC(obs_dim, act_dim, sac)), UncertaintyGate(metric, schedule)
+    if spec.method == "rpl":
+        return (lambda obs_dim, act_dim: ResidualSAC(obs_dim, act_dim, sac)), rpl.switch()
+    if spec.method == "policy-decorator":
+        return ((lambda obs_dim, act_dim: policy_decorator.make_agent(obs_dim, act_dim, spec.alpha, sac)),
+                policy_decorator.ProgressiveExploration(spec.H))
+    ibrl = {**spec.ibrl, "device": device}
+    if spec.method == "ibrl":
+        return (lambda obs_dim, act_dim: IBRL(obs_dim, act_dim, IBRLConfig(**ibrl))), rpl.switch()
+    return (lambda obs_dim, act_dim: ibrl_rpl.make_agent(obs_dim, act_dim, **ibrl)), rpl.switch()
 
 
 def run_experiment(spec: RunSpec, layout: Layout, device: str = "auto", progress: bool = True,
@@ -165,25 +209,18 @@ def run_experiment(spec: RunSpec, layout: Layout, device: str = "auto", progress
     base = load_policy(base_path)
     base_spec = BasePolicySpec(**base.metadata["spec"])
     task = base_spec.task
-    metric = None
-    if spec.method == "ours":
-        metric = make_metric(spec.metric, base, load_training_data(base_spec, layout.data)["obs"], device=device)
-        U = spec.U if spec.U is not None else calibrated_threshold(layout.calibration, spec.base, spec.metric)
-        schedule = (ExponentialDecay(U, spec.decay_rate, spec.minimum * U) if spec.schedule == "exponential"
-                    else Constant(U))
-    else:
-        schedule = Constant(0.0)  # no gate: tau plays no part
-    sac = SACConfig(**{**spec.sac, "device": device})
+    make_agent, switch = method_parts(spec, base, base_spec, layout, device)
     cfg = RunConfig(total_steps=spec.total_steps, eval_every=spec.eval_every, eval_episodes=spec.eval_episodes,
                     seed=spec.seed, checkpoint_every=spec.checkpoint_every, progress=progress,
                     checkpoint_path=str(layout.checkpoints / f"{spec.run_id}.pt"),
                     provenance={"code": code_version(), "base_policy": file_sha256(base_path)},
-                    progress_desc=spec.run_id, progress_position=position)
+                    progress_desc=spec.run_id, progress_position=position,
+                    eval_learner_only=spec.method == "policy-decorator")  # its own protocol too
     try:
-        records, _ = run(make(task), make(task), base, metric, schedule, sac, cfg)
+        records, _ = learn(make(task), make(task), base, make_agent, switch, cfg)
     except CheckpointMismatch as err:
         print(f"{err}: starting {spec.run_id} over")
-        records, _ = run(make(task), make(task), base, metric, schedule, sac, cfg, resume=False)
+        records, _ = learn(make(task), make(task), base, make_agent, switch, cfg, resume=False)
     frame = pd.DataFrame(records).assign(task=task, base=base_spec.kind, method=spec.method, metric=spec.metric,
                                          seed=spec.seed, condition=spec.condition, base_policy=spec.base,
                                          run_id=spec.run_id)
