@@ -132,6 +132,15 @@ stages:
       can-gmm_rpl: {base: can-gmm, method: rpl, condition: default}
       square-gmm_ours-distance: {base: square-gmm, method: ours-distance, condition: default}
       square-gmm_rpl: {base: square-gmm, method: rpl, condition: default}
+      lift-gmm_policy-decorator: {base: lift-gmm, method: policy-decorator, condition: default}
+      can-gmm_policy-decorator: {base: can-gmm, method: policy-decorator, condition: default}
+      square-gmm_policy-decorator: {base: square-gmm, method: policy-decorator, condition: default}
+      lift-gmm_ibrl: {base: lift-gmm, method: ibrl, condition: default}
+      can-gmm_ibrl: {base: can-gmm, method: ibrl, condition: default}
+      square-gmm_ibrl: {base: square-gmm, method: ibrl, condition: default}
+      lift-gmm_ibrl-rpl: {base: lift-gmm, method: ibrl-rpl, condition: default}
+      can-gmm_ibrl-rpl: {base: can-gmm, method: ibrl-rpl, condition: default}
+      square-gmm_ibrl-rpl: {base: square-gmm, method: ibrl-rpl, condition: default}
       lift-gmm_rpl_residual-critic: {base: lift-gmm, method: rpl, condition: residual-critic}
       lift-mlp_rpl: {base: lift-mlp, method: rpl, condition: default}
       lift-mlp_rpl_residual-critic: {base: lift-mlp, method: rpl, condition: residual-critic}
@@ -150,6 +159,7 @@ stages:
         - uarrl/gating.py
         - uarrl/schedules.py
         - uarrl/uncertainty.py
+        - uarrl/baselines
         - uarrl/experiments/runs.py
         - runs/${profile}/base_policies/${item.base}.pt
         - results/${profile}/calibration.json
@@ -232,6 +242,15 @@ stages:
       - results/${profile}/runs/can-gmm_rpl
       - results/${profile}/runs/square-gmm_ours-distance
       - results/${profile}/runs/square-gmm_rpl
+      - results/${profile}/runs/lift-gmm_policy-decorator
+      - results/${profile}/runs/can-gmm_policy-decorator
+      - results/${profile}/runs/square-gmm_policy-decorator
+      - results/${profile}/runs/lift-gmm_ibrl
+      - results/${profile}/runs/can-gmm_ibrl
+      - results/${profile}/runs/square-gmm_ibrl
+      - results/${profile}/runs/lift-gmm_ibrl-rpl
+      - results/${profile}/runs/can-gmm_ibrl-rpl
+      - results/${profile}/runs/square-gmm_ibrl-rpl
     params:
       - params/profile.yaml:
           - profile

@@ -18,6 +18,13 @@
 #   $a_c = a_b + a_r$ elsewhere (Eq. 5), with $\tau = U e^{-\text{step}/\text{decay rate}}$
 #   (Eq. 6) starting at the $U$ notebook 03 calibrated. The critic learns $Q(s, a_c)$ (Eq. 8).
 # * `rpl`: residual RL with the same combined-action critic and no gate: $a_b + a_r$ always.
+# * `policy-decorator`: $a_b + \alpha a_r$ (residual bounded by $\alpha$), the residual applied
+#   with probability $\min(\text{step}/H, 1)$ (progressive exploration). Its curve is evaluated
+#   under that same switch, as ours is under its gate; `learner_success_rate` in its records is
+#   Policy Decorator's own protocol, the residual always on.
+# * `ibrl`: a TD3 actor learned from scratch beside $\pi_b$; both propose, and one is chosen
+#   by softmax($\beta Q$), $\beta = 10$. `ibrl-rpl`: the same with a residual actor, proposals
+#   $a_b$ and $a_b + a_r$ (defined in `uarrl.baselines.ibrl_rpl`).
 #
 # A `condition` other than `default` is an ablation: `residual-critic` (the critic sees $a_r$
 # only, Eq. 7), `tau-minimum`, `tau-constant`, `decay-fast`, `decay-slow`, or `long` (the Lift
@@ -27,7 +34,7 @@
 
 # %% tags=["parameters"]
 base = "lift-gmm"  # a base policy of notebook 02
-method = "ours-distance"  # ours-distance | ours-ensemble | rpl
+method = "ours-distance"  # ours-distance | ours-ensemble | rpl | policy-decorator | ibrl | ibrl-rpl
 condition = "default"  # a key of `conditions`
 seeds = [0, 1]
 total_steps = {"lift-gmm": 4000}  # env steps per run, by base policy
@@ -36,6 +43,8 @@ eval_episodes = 10
 decay_rate = {"lift-gmm": 1600}  # Eq. 6, by base policy
 checkpoint_every = 10000
 sac = {}  # overrides of uarrl.agent.SACConfig
+policy_decorator = {"alpha": {"lift-gmm": 0.1}, "H": {"lift-gmm": 400000}}  # by base policy
+ibrl = {}  # overrides of uarrl.baselines.ibrl.IBRLConfig
 conditions = {"default": {}}  # condition -> overrides of the run spec
 target_success = 0.95  # report the first evaluation at or above this
 workers = 2  # runs side by side in worker processes
@@ -58,9 +67,11 @@ sns.set_theme(style="whitegrid")
 layout = Layout(profile, root)
 specs = cell_specs(base, method, condition, dict(
     seeds=seeds, total_steps=total_steps, eval_every=eval_every, eval_episodes=eval_episodes,
-    decay_rate=decay_rate, checkpoint_every=checkpoint_every, sac=sac, conditions=conditions))
+    decay_rate=decay_rate, checkpoint_every=checkpoint_every, sac=sac, conditions=conditions,
+    policy_decorator=policy_decorator, ibrl=ibrl))
 cell = specs[0].cell
-pd.DataFrame([vars(s) for s in specs]).drop(columns=["sac"]).assign(sac=str(specs[0].sac))
+pd.DataFrame([vars(s) for s in specs]).drop(columns=["sac", "ibrl"]).assign(sac=str(specs[0].sac),
+                                                                           ibrl=str(specs[0].ibrl))
 
 # %% [markdown]
 # ## Run

@@ -15,7 +15,9 @@
 # over seeds with a 95% band, from the run records of notebook 04 (`results/<profile>/runs/`).
 # In the paper ours with distance to data dips early, then reaches ~1.0 on Lift by 2.5e5 steps
 # and on Can by ~8e5 and ~0.75 on Square by 1.75e6, while residual RL without the gate (RPL)
-# collapses on Lift before it recovers. The figure is stamped with the profile and budget it
+# collapses on Lift before it recovers, and IBRL is the strongest baseline on Lift. Policy
+# Decorator's curve is evaluated under its own progressive switch, as ours is under its gate
+# (its records also hold `learner_success_rate`, the residual always on). The figure is stamped with the profile and budget it
 # was drawn from: the quick profile shows only the first minutes of learning.
 #
 # Notebook 05 draws the critic ablation and notebook 07 the threshold ablations.

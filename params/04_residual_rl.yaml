@@ -8,7 +8,12 @@ eval_every: 50000
 eval_episodes: 20
 decay_rate: {lift-gmm: 200000, can-gmm: 75000, square-gmm: 150000, lift-mlp: 200000}
 checkpoint_every: 10000
-sac: {}  # uarrl.agent.SACConfig defaults: the paper's Appendix C
+sac: {}  # uarrl.agent.SACConfig defaults: the paper's Appendix C (also Policy Decorator's and RPL's learner)
+policy_decorator:  # residual bound alpha and horizon H of progressive exploration, from the paper's Appendix D grid
+  alpha: {lift-gmm: 0.1, can-gmm: 0.1, square-gmm: 0.05, lift-mlp: 0.1, can-diffusion: 0.2, square-diffusion: 0.05}
+  H: {lift-gmm: 400000, can-gmm: 600000, square-gmm: 750000, lift-mlp: 400000, can-diffusion: 400000,
+      square-diffusion: 500000}
+ibrl: {}  # uarrl.baselines.ibrl.IBRLConfig defaults: IBRL's (1024-wide, 5 critics, beta 10)
 conditions:
   default: {}
   residual-critic: {sac: {critic_input: residual}}  # Q(s, a_r) of the original residual RL (Eq. 7)
@@ -16,18 +21,25 @@ conditions:
   tau-constant: {schedule: constant}  # tau stays at U
   decay-fast: {decay_scale: 0.25}
   decay-slow: {decay_scale: 2.5}
+  # the rest of Appendix D's Policy Decorator grid (run a cell with -p condition alpha-0.05 ...)
+  alpha-0.05: {alpha: 0.05}
+  alpha-0.2: {alpha: 0.2}
+  alpha-0.5: {alpha: 0.5}
+  H-600k: {H: 600000}
+  H-800k: {H: 800000}
+  H-1M: {H: 1000000}
   # the committed Lift result: until success 0.95 (stage long@..., frozen: hours of CPU)
   long: {seeds: [0, 1, 2], total_steps: 300000, eval_every: 10000, eval_episodes: 20, decay_rate: 200000}
 target_success: 0.95
 workers: 2
 device: auto
 profiles:
-  quick:  # 2 seeds x 4000 steps: curves of the first minutes of learning, not the paper's
+  quick:  # the paper's settings for its first 3000 steps, 2 seeds: a pipeline check, not the paper's curves
     seeds: [0, 1]
-    total_steps: {lift-gmm: 4000, can-gmm: 4000, square-gmm: 4000, lift-mlp: 4000}
-    eval_every: 2000
-    eval_episodes: 10
-    decay_rate: {lift-gmm: 1600, can-gmm: 1000, square-gmm: 1000, lift-mlp: 1600}
+    total_steps: {lift-gmm: 3000, can-gmm: 3000, square-gmm: 3000, lift-mlp: 3000}
+    eval_every: 1500
+    eval_episodes: 8
+    ibrl: {hidden_sizes: [256, 256]}  # 1024-wide ensembles are GPU-sized
   smoke:
     seeds: [0, 1]
     total_steps: {lift-gmm: 40, can-gmm: 40, square-gmm: 40, lift-mlp: 40}
@@ -35,3 +47,5 @@ profiles:
     eval_episodes: 1
     decay_rate: {lift-gmm: 20, can-gmm: 20, square-gmm: 20, lift-mlp: 20}
     sac: {learning_starts: 10, batch_size: 8, hidden_sizes: [16, 16]}
+    policy_decorator: {H: {lift-gmm: 40, can-gmm: 40, square-gmm: 40, lift-mlp: 40}}
+    ibrl: {learning_starts: 10, batch_size: 8, hidden_sizes: [16, 16]}
