@@ -25,6 +25,8 @@
 # * `ibrl`: a TD3 actor learned from scratch beside $\pi_b$; both propose, and one is chosen
 #   by softmax($\beta Q$), $\beta = 10$. `ibrl-rpl`: the same with a residual actor, proposals
 #   $a_b$ and $a_b + a_r$ (defined in `uarrl.baselines.ibrl_rpl`).
+# * `dppo` (diffusion base policies only): PPO over the last denoising steps of the chain; the
+#   policy itself changes, so its share of base actions is 0.
 #
 # A `condition` other than `default` is an ablation: `residual-critic` (the critic sees $a_r$
 # only, Eq. 7), `tau-minimum`, `tau-constant`, `decay-fast`, `decay-slow`, or `long` (the Lift
@@ -45,6 +47,7 @@ checkpoint_every = 10000
 sac = {}  # overrides of uarrl.agent.SACConfig
 policy_decorator = {"alpha": {"lift-gmm": 0.1}, "H": {"lift-gmm": 400000}}  # by base policy
 ibrl = {}  # overrides of uarrl.baselines.ibrl.IBRLConfig
+dppo = {}  # overrides of uarrl.baselines.dppo.DPPOConfig
 conditions = {"default": {}}  # condition -> overrides of the run spec
 target_success = 0.95  # report the first evaluation at or above this
 workers = 2  # runs side by side in worker processes
@@ -68,10 +71,10 @@ layout = Layout(profile, root)
 specs = cell_specs(base, method, condition, dict(
     seeds=seeds, total_steps=total_steps, eval_every=eval_every, eval_episodes=eval_episodes,
     decay_rate=decay_rate, checkpoint_every=checkpoint_every, sac=sac, conditions=conditions,
-    policy_decorator=policy_decorator, ibrl=ibrl))
+    policy_decorator=policy_decorator, ibrl=ibrl, dppo=dppo))
 cell = specs[0].cell
-pd.DataFrame([vars(s) for s in specs]).drop(columns=["sac", "ibrl"]).assign(sac=str(specs[0].sac),
-                                                                           ibrl=str(specs[0].ibrl))
+settings = ["sac", "ibrl", "dppo"]  # method settings, shown as text
+pd.DataFrame([vars(s) for s in specs]).drop(columns=settings).assign(**{k: str(getattr(specs[0], k)) for k in settings})
 
 # %% [markdown]
 # ## Run

@@ -22,6 +22,10 @@ def setup(tmp_path_factory):
     spec = BasePolicySpec(task="lift", kind="mlp", dataset="mh", steps=5, policy_kwargs={"hidden_sizes": [8]})
     policy, _ = train_base_policy(spec, layout.data, device="cpu", progress=False)
     policy.save(layout.base_policies / "lift-mlp.pt", **policy.metadata)
+    spec = BasePolicySpec(task="lift", kind="diffusion", dataset="mh", steps=5,
+                          policy_kwargs={"hidden_sizes": [8], "denoising_steps": 4})
+    policy, _ = train_base_policy(spec, layout.data, device="cpu", progress=False)
+    policy.save(layout.base_policies / "lift-diffusion.pt", **policy.metadata)
     layout.calibration.write_text(json.dumps({"U": {"lift-mlp": {"distance": 2.5}}}))
     return layout
 
@@ -106,6 +110,19 @@ def test_baselines_run_through_the_runner(setup, method):
     if method == "policy-decorator":  # no threshold; both evaluations recorded
         assert on_disk["tau"].isna().all() and on_disk["residual_probability"].tolist() == [0.0, 1.0]
         assert on_disk["learner_success_rate"].between(0, 1).all()
+
+
+def test_dppo_runs_through_the_runner_on_a_diffusion_base_only(setup):
+    dppo = {"ft_denoising_steps": 2, "n_steps": 20, "minibatch_size": 16, "update_epochs": 1,
+            "critic_warmup_updates": 0, "critic_hidden_sizes": [8]}
+    spec = RunSpec(base="lift-diffusion", method="dppo", total_steps=60, eval_every=60, eval_episodes=1, dppo=dppo)
+    frame = run_experiment(spec, setup, device="cpu", progress=False)
+    on_disk = pd.read_csv(setup.runs / "lift-diffusion_dppo" / "lift-diffusion_dppo_s0.csv")
+    assert list(on_disk.columns[: len(COLUMNS)]) == COLUMNS and on_disk["step"].tolist() == [0, 60]
+    assert set(frame["method"]) == {"dppo"} and (frame["base_action_fraction"] == 0).all()
+    with pytest.raises(ValueError, match="DPPO fine-tunes a diffusion base policy, got MLPPolicy"):
+        run_experiment(RunSpec(base="lift-mlp", method="dppo", total_steps=10, eval_every=10, eval_episodes=1),
+                       setup, device="cpu", progress=False)
 
 
 def test_parallel_workers_run_every_seed(setup):

@@ -72,7 +72,7 @@ class CheckpointMismatch(ValueError):
 
 
 @dataclass
-class _Stats:
+class TrainStats:
     """Training-side numbers accumulated between two evaluation records."""
 
     steps: int = 0
@@ -191,11 +191,11 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
     hp = agent.cfg
     buffer = ReplayBuffer(obs_dim, act_dim, hp.buffer_size, seed=cfg.seed)
     eval_base, eval_switch = copy.deepcopy(base), copy.deepcopy(switch)  # own recurrent state
-    fingerprint = _fingerprint(agent, cfg, switch)
-    step, episode, records, stats, wall_before = 0, 0, [], _Stats(), 0.0
+    fingerprint = fingerprint_of(agent, cfg, switch)
+    step, episode, records, stats, wall_before = 0, 0, [], TrainStats(), 0.0
     ckpt = Path(cfg.checkpoint_path) if cfg.checkpoint_path else None
     if ckpt is not None and resume and ckpt.exists():
-        step, episode, records, stats, wall_before = _load(ckpt, fingerprint, agent, buffer)
+        step, episode, records, stats, wall_before = load_run(ckpt, fingerprint, agent, buffer)
     started = time.perf_counter()
 
     def wall() -> float:  # seconds spent in this run, summed over resumes
@@ -218,7 +218,7 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
     while step < cfg.total_steps:
         if step % cfg.eval_every == 0:
             record(step)
-            stats = _Stats()
+            stats = TrainStats()
         a, from_base = agent.act(s[None], a_b[None])  # a_r ~ pi_r(s_t); ours: a = clip(a_b + a_r)
         burn_in = step < hp.critic_burn_in  # critic-only burn-in: execute the base action
         # Eq. 5: the switch compares U(s_t) (Eq. 3 or 4) with tau (Eq. 6) for ours.
@@ -240,7 +240,7 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
         if terminated or truncated:
             episode += 1
             if ckpt is not None and step >= next_checkpoint:
-                _save(ckpt, fingerprint, step, episode, records, stats, agent, buffer, wall())
+                save_run(ckpt, fingerprint, step, episode, records, stats, agent, buffer, wall())
                 next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
             s, a_b = start_episode(env, base, switch, episode_seed(cfg.seed, 0, episode))
         else:
@@ -252,14 +252,14 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
     return records, agent
 
 
-def _fingerprint(agent, cfg: RunConfig, switch) -> dict:
+def fingerprint_of(agent, cfg: RunConfig, switch) -> dict:
     """Settings a resumed run must share with the run that wrote the checkpoint."""
     run_cfg = {k: v for k, v in asdict(cfg).items()
                if k not in ("total_steps", "checkpoint_path") and not k.startswith("progress")}
     return {"agent": type(agent).__name__, "config": asdict(agent.cfg), "run": run_cfg, "switch": repr(switch)}
 
 
-def _save(path: Path, fingerprint, step, episode, records, stats, agent, buffer, wall_s) -> None:
+def save_run(path: Path, fingerprint, step, episode, records, stats, agent, buffer, wall_s) -> None:
     atomic_torch_save({
         "wall_s": wall_s,
         "kind": "ResidualRun",
@@ -269,14 +269,14 @@ def _save(path: Path, fingerprint, step, episode, records, stats, agent, buffer,
         "records": records,
         "stats": asdict(stats),
         "agent": agent.state_dict(),
-        "buffer": buffer.state_dict(),
+        "buffer": None if buffer is None else buffer.state_dict(),  # on-policy runs keep none
         "rng": {"torch": torch.get_rng_state(), "numpy": np.random.get_state(),
                 "python": random.getstate(),
                 "cuda": torch.cuda.get_rng_state_all() if torch.cuda.is_available() else None},
     }, path)
 
 
-def _load(path: Path, fingerprint, agent, buffer):
+def load_run(path: Path, fingerprint, agent, buffer):
     state = load_checkpoint(path, expected_kind="ResidualRun")
     saved, now = _flatten(state["fingerprint"]), _flatten(fingerprint)
     diff = sorted(k for k in saved.keys() | now.keys() if saved.get(k) != now.get(k))
@@ -284,14 +284,15 @@ def _load(path: Path, fingerprint, agent, buffer):
         raise CheckpointMismatch(f"checkpoint {path} was written with other settings ({', '.join(diff)}); "
                                  "use a new checkpoint_path or resume=False")
     agent.load_state_dict(state["agent"])
-    buffer.load_state_dict(state["buffer"])
+    if buffer is not None:
+        buffer.load_state_dict(state["buffer"])
     rng = state["rng"]
     torch.set_rng_state(rng["torch"])
     np.random.set_state(rng["numpy"])
     random.setstate(rng["python"])
     if rng["cuda"] is not None and torch.cuda.is_available():
         torch.cuda.set_rng_state_all(rng["cuda"])
-    return (state["step"], state["episode"], state["records"], _Stats(**state["stats"]),
+    return (state["step"], state["episode"], state["records"], TrainStats(**state["stats"]),
             state["wall_s"])
 
 

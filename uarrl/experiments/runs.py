@@ -29,7 +29,8 @@ import torch
 import uarrl
 from uarrl.agent import ResidualSAC, SACConfig
 from uarrl.algorithm import CheckpointMismatch, RunConfig, learn
-from uarrl.baselines import ibrl_rpl, policy_decorator, rpl
+from uarrl.baselines import dppo, ibrl_rpl, policy_decorator, rpl
+from uarrl.baselines.dppo import DPPOConfig
 from uarrl.baselines.ibrl import IBRL, IBRLConfig
 from uarrl.envs import make
 from uarrl.experiments.base_policies import BasePolicySpec, file_sha256, load_training_data
@@ -41,9 +42,10 @@ from uarrl.gating import UncertaintyGate
 from uarrl.schedules import Constant, ExponentialDecay
 from uarrl.utils import from_params
 
-METHODS = ("ours", "rpl", "policy-decorator", "ibrl", "ibrl-rpl")
+METHODS = ("ours", "rpl", "policy-decorator", "ibrl", "ibrl-rpl", "dppo")
 LEARNING_CODE = ("algorithm", "agent", "buffer", "gating", "schedules", "uncertainty",  # uarrl modules
-                 "baselines/rpl", "baselines/policy_decorator", "baselines/ibrl", "baselines/ibrl_rpl")
+                 "policies/diffusion", "baselines/rpl", "baselines/policy_decorator", "baselines/ibrl",
+                 "baselines/ibrl_rpl", "baselines/dppo")
 
 
 def code_version() -> str:
@@ -83,6 +85,7 @@ class RunSpec:
     alpha: float = 0.1  # policy-decorator: residual bound
     H: float = 400_000  # policy-decorator: progressive exploration reaches 1 at step H
     ibrl: dict = field(default_factory=dict)  # ibrl, ibrl-rpl: overrides of IBRLConfig
+    dppo: dict = field(default_factory=dict)  # dppo: overrides of DPPOConfig
 
     def __post_init__(self):
         if self.method not in METHODS:
@@ -98,7 +101,7 @@ class RunSpec:
         if not self.condition.replace("-", "").replace(".", "").isalnum():
             raise ValueError(f"run spec: condition must be a short name like 'tau-constant' or 'alpha-0.05', "
                              f"got {self.condition!r}")
-        for name, config in (("sac", SACConfig), ("ibrl", IBRLConfig)):
+        for name, config in (("sac", SACConfig), ("ibrl", IBRLConfig), ("dppo", DPPOConfig)):
             unknown = sorted(set(getattr(self, name)) - {f.name for f in fields(config)})
             if unknown:
                 raise ValueError(f"run spec: unknown {name} settings {unknown}")
@@ -120,7 +123,7 @@ class RunSpec:
 
 CELL_SETTINGS = ("seeds", "total_steps", "eval_every", "eval_episodes", "decay_rate", "checkpoint_every", "sac",
                  "conditions")
-METHOD_SETTINGS = {"policy-decorator": "policy_decorator", "ibrl": "ibrl", "ibrl-rpl": "ibrl"}
+METHOD_SETTINGS = {"policy-decorator": "policy_decorator", "ibrl": "ibrl", "ibrl-rpl": "ibrl", "dppo": "dppo"}
 
 
 def cell_specs(base: str, method: str, condition: str, settings: dict) -> list[RunSpec]:
@@ -130,8 +133,8 @@ def cell_specs(base: str, method: str, condition: str, settings: dict) -> list[R
     names to values (a budget per task); ``conditions`` maps condition names to overrides of
     RunSpec fields, of ``seeds``, ``sac`` and ``ibrl`` (merged) or ``decay_scale`` (multiplies
     the decay rate). A baseline's own settings (:data:`METHOD_SETTINGS`) are needed only for it:
-    ``policy_decorator`` maps ``alpha`` and ``H`` to a value per base policy, ``ibrl`` holds
-    IBRLConfig fields.
+    ``policy_decorator`` maps ``alpha`` and ``H`` to a value per base policy, ``ibrl`` and
+    ``dppo`` hold IBRLConfig and DPPOConfig fields.
     """
     missing = sorted(set(CELL_SETTINGS) - set(settings))
     method, metric = split_method(method)
@@ -147,6 +150,7 @@ def cell_specs(base: str, method: str, condition: str, settings: dict) -> list[R
     scale = overrides.pop("decay_scale", 1.0)
     sac = {**settings["sac"], **overrides.pop("sac", {})}
     ibrl = {**settings.get("ibrl", {}), **overrides.pop("ibrl", {})}
+    dppo_settings = {**settings.get("dppo", {}), **overrides.pop("dppo", {})}
 
     def for_base(table: dict, name: str):
         if base not in table:
@@ -163,6 +167,8 @@ def cell_specs(base: str, method: str, condition: str, settings: dict) -> list[R
                         for name in ("alpha", "H")})
     if method in ("ibrl", "ibrl-rpl"):
         fields_["ibrl"] = ibrl
+    if method == "dppo":
+        fields_["dppo"] = dppo_settings
     return [RunSpec.from_params({**fields_, **overrides, "seed": seed}) for seed in seeds]
 
 
@@ -209,18 +215,26 @@ def run_experiment(spec: RunSpec, layout: Layout, device: str = "auto", progress
     base = load_policy(base_path)
     base_spec = BasePolicySpec(**base.metadata["spec"])
     task = base_spec.task
-    make_agent, switch = method_parts(spec, base, base_spec, layout, device)
     cfg = RunConfig(total_steps=spec.total_steps, eval_every=spec.eval_every, eval_episodes=spec.eval_episodes,
                     seed=spec.seed, checkpoint_every=spec.checkpoint_every, progress=progress,
                     checkpoint_path=str(layout.checkpoints / f"{spec.run_id}.pt"),
                     provenance={"code": code_version(), "base_policy": file_sha256(base_path)},
                     progress_desc=spec.run_id, progress_position=position,
                     eval_learner_only=spec.method == "policy-decorator")  # its own protocol too
+    if spec.method == "dppo":  # on-policy: its own loop
+        def train(resume: bool):
+            config = DPPOConfig(**{**spec.dppo, "device": device})
+            return dppo.run(make(task), make(task), base, config, cfg, resume)
+    else:
+        make_agent, switch = method_parts(spec, base, base_spec, layout, device)
+
+        def train(resume: bool):
+            return learn(make(task), make(task), base, make_agent, switch, cfg, resume)
     try:
-        records, _ = learn(make(task), make(task), base, make_agent, switch, cfg)
+        records, _ = train(resume=True)
     except CheckpointMismatch as err:
         print(f"{err}: starting {spec.run_id} over")
-        records, _ = learn(make(task), make(task), base, make_agent, switch, cfg, resume=False)
+        records, _ = train(resume=False)
     frame = pd.DataFrame(records).assign(task=task, base=base_spec.kind, method=spec.method, metric=spec.metric,
                                          seed=spec.seed, condition=spec.condition, base_policy=spec.base,
                                          run_id=spec.run_id)
