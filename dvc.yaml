@@ -141,6 +141,18 @@ stages:
       lift-gmm_ibrl-rpl: {base: lift-gmm, method: ibrl-rpl, condition: default}
       can-gmm_ibrl-rpl: {base: can-gmm, method: ibrl-rpl, condition: default}
       square-gmm_ibrl-rpl: {base: square-gmm, method: ibrl-rpl, condition: default}
+      can-diffusion_ours-distance: {base: can-diffusion, method: ours-distance, condition: default}
+      can-diffusion_ours-ensemble: {base: can-diffusion, method: ours-ensemble, condition: default}
+      can-diffusion_rpl: {base: can-diffusion, method: rpl, condition: default}
+      can-diffusion_policy-decorator: {base: can-diffusion, method: policy-decorator, condition: default}
+      can-diffusion_ibrl: {base: can-diffusion, method: ibrl, condition: default}
+      can-diffusion_dppo: {base: can-diffusion, method: dppo, condition: default}
+      square-diffusion_ours-distance: {base: square-diffusion, method: ours-distance, condition: default}
+      square-diffusion_ours-ensemble: {base: square-diffusion, method: ours-ensemble, condition: default}
+      square-diffusion_rpl: {base: square-diffusion, method: rpl, condition: default}
+      square-diffusion_policy-decorator: {base: square-diffusion, method: policy-decorator, condition: default}
+      square-diffusion_ibrl: {base: square-diffusion, method: ibrl, condition: default}
+      square-diffusion_dppo: {base: square-diffusion, method: dppo, condition: default}
       lift-gmm_rpl_residual-critic: {base: lift-gmm, method: rpl, condition: residual-critic}
       lift-mlp_rpl: {base: lift-mlp, method: rpl, condition: default}
       lift-mlp_rpl_residual-critic: {base: lift-mlp, method: rpl, condition: residual-critic}
@@ -251,6 +263,18 @@ stages:
       - results/${profile}/runs/lift-gmm_ibrl-rpl
       - results/${profile}/runs/can-gmm_ibrl-rpl
       - results/${profile}/runs/square-gmm_ibrl-rpl
+      - results/${profile}/runs/can-diffusion_ours-distance
+      - results/${profile}/runs/can-diffusion_ours-ensemble
+      - results/${profile}/runs/can-diffusion_rpl
+      - results/${profile}/runs/can-diffusion_policy-decorator
+      - results/${profile}/runs/can-diffusion_ibrl
+      - results/${profile}/runs/can-diffusion_dppo
+      - results/${profile}/runs/square-diffusion_ours-distance
+      - results/${profile}/runs/square-diffusion_ours-ensemble
+      - results/${profile}/runs/square-diffusion_rpl
+      - results/${profile}/runs/square-diffusion_policy-decorator
+      - results/${profile}/runs/square-diffusion_ibrl
+      - results/${profile}/runs/square-diffusion_dppo
     params:
       - params/profile.yaml:
           - profile
@@ -260,6 +284,10 @@ stages:
       - figures/${profile}/gmm_success.png:
           cache: false
       - figures/${profile}/gmm_success.pdf:
+          cache: false
+      - figures/${profile}/diffusion_success.png:
+          cache: false
+      - figures/${profile}/diffusion_success.pdf:
           cache: false
       - results/${profile}/summary.csv:
           cache: false

@@ -44,6 +44,7 @@ eval_every = 2000
 eval_episodes = 10
 decay_rate = {"lift-gmm": 1600}  # Eq. 6, by base policy
 checkpoint_every = 10000
+horizon = None  # None: the task's own; the smoke profile shortens episodes
 sac = {}  # overrides of uarrl.agent.SACConfig
 policy_decorator = {"alpha": {"lift-gmm": 0.1}, "H": {"lift-gmm": 400000}}  # by base policy
 ibrl = {}  # overrides of uarrl.baselines.ibrl.IBRLConfig
@@ -71,7 +72,7 @@ layout = Layout(profile, root)
 specs = cell_specs(base, method, condition, dict(
     seeds=seeds, total_steps=total_steps, eval_every=eval_every, eval_episodes=eval_episodes,
     decay_rate=decay_rate, checkpoint_every=checkpoint_every, sac=sac, conditions=conditions,
-    policy_decorator=policy_decorator, ibrl=ibrl, dppo=dppo))
+    policy_decorator=policy_decorator, ibrl=ibrl, dppo=dppo, horizon=horizon))
 cell = specs[0].cell
 settings = ["sac", "ibrl", "dppo"]  # method settings, shown as text
 pd.DataFrame([vars(s) for s in specs]).drop(columns=settings).assign(**{k: str(getattr(specs[0], k)) for k in settings})

@@ -38,20 +38,15 @@ import seaborn as sns
 from uarrl.experiments.layout import Layout
 from uarrl.experiments.results import load_cells, summarize
 from uarrl.io import atomic_path
-from uarrl.plotting import learning_curves, save_figure, stamp
+from uarrl.plotting import panel_figure, save_figure
 
 sns.set_theme(style="whitegrid")
 layout = Layout(profile, root)
 labels = {cell: label for curves in panels.values() for label, cell in curves.items()}
-frame = load_cells(layout.runs, list(labels)).assign(label=lambda f: f["cell"].map(labels))
+frame = load_cells(layout.runs, list(labels))
 
 # %%
-fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 3.8), squeeze=False)
-for ax, (title, curves) in zip(axes[0], panels.items()):
-    learning_curves(ax, frame[frame["cell"].isin(curves.values())], title=title)
-    ax.legend(title="critic", fontsize=8)
-stamp(fig, profile, frame)
-fig.tight_layout(rect=(0, 0.04, 1, 1))
+fig = panel_figure(frame, panels, profile, legend_title="critic", panel_width=5.2)
 save_figure(fig, layout.figures / "critic_ablation")
 plt.show()
 

@@ -24,6 +24,7 @@
 
 # %% tags=["parameters"]
 panels = {"Lift (MH)": {"ours (distance)": "lift-gmm_ours-distance", "RPL": "lift-gmm_rpl"}}  # title -> {label: cell}
+diffusion_panels = {"Can (MH)": {"ours (ensemble)": "can-diffusion_ours-ensemble", "DPPO": "can-diffusion_dppo"}}
 target_success = 0.95
 profile = "quick"
 root = ".."
@@ -35,24 +36,26 @@ import seaborn as sns
 from uarrl.experiments.layout import Layout
 from uarrl.experiments.results import load_cells, summarize
 from uarrl.io import atomic_path
-from uarrl.plotting import learning_curves, save_figure, stamp
+from uarrl.plotting import panel_figure, save_figure
 
 sns.set_theme(style="whitegrid")
 layout = Layout(profile, root)
-labels = {cell: label for curves in panels.values() for label, cell in curves.items()}
-frame = load_cells(layout.runs, list(labels)).assign(label=lambda f: f["cell"].map(labels))
+figures = {"gmm_success": panels, "diffusion_success": diffusion_panels}
+labels = {cell: label for group in figures.values() for curves in group.values() for label, cell in curves.items()}
+frame = load_cells(layout.runs, list(labels))
 
 # %%
-fig, axes = plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 3.8), squeeze=False)
-for i, (ax, (title, curves)) in enumerate(zip(axes[0], panels.items())):
-    learning_curves(ax, frame[frame["cell"].isin(curves.values())], title=title)
-    if i == 0:
-        ax.legend(fontsize=8)
-    else:
-        ax.get_legend().remove()
-stamp(fig, profile, frame)
-fig.tight_layout(rect=(0, 0.04, 1, 1))
-save_figure(fig, layout.figures / "gmm_success")
+save_figure(panel_figure(frame, panels, profile), layout.figures / "gmm_success")
+plt.show()
+
+# %% [markdown]
+# ## Diffusion base policies on Can and Square (Fig. 4)
+# In the paper ours reaches ~1.0 on Can by ~6e5 steps (both metrics converge; ensemble variance
+# does better than distance on these noisier multi-human demonstrations), DPPO improves steadily
+# but slowly (~0.89 on Can), Policy Decorator reaches ~0.95 on Can at 1e6 and RPL falls to 0.
+
+# %%
+save_figure(panel_figure(frame, diffusion_panels, profile), layout.figures / "diffusion_success")
 plt.show()
 
 # %% [markdown]

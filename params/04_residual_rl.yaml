@@ -3,10 +3,12 @@
 # Square 1.75e6 env steps; 5 seeds; evaluation every 50k steps over 20 episodes) and its decay
 # rates (Table 3); `profiles` scales them down. U is always the calibrated one (notebook 03).
 seeds: [0, 1, 2, 3, 4]
-total_steps: {lift-gmm: 500000, can-gmm: 1100000, square-gmm: 1750000, lift-mlp: 500000}
+total_steps: {lift-gmm: 500000, can-gmm: 1100000, square-gmm: 1750000, lift-mlp: 500000, can-diffusion: 1000000,
+              square-diffusion: 2400000}
 eval_every: 50000
 eval_episodes: 20
-decay_rate: {lift-gmm: 200000, can-gmm: 75000, square-gmm: 150000, lift-mlp: 200000}
+decay_rate: {lift-gmm: 200000, can-gmm: 75000, square-gmm: 150000, lift-mlp: 200000,
+             can-diffusion: {distance: 400000, ensemble: 500000}, square-diffusion: {distance: 1000000, ensemble: 750000}}
 checkpoint_every: 10000
 sac: {}  # uarrl.agent.SACConfig defaults: the paper's Appendix C (also Policy Decorator's and RPL's learner)
 policy_decorator:  # residual bound alpha and horizon H of progressive exploration, from the paper's Appendix D grid
@@ -14,6 +16,7 @@ policy_decorator:  # residual bound alpha and horizon H of progressive explorati
   H: {lift-gmm: 400000, can-gmm: 600000, square-gmm: 750000, lift-mlp: 400000, can-diffusion: 400000,
       square-diffusion: 500000}
 ibrl: {}  # uarrl.baselines.ibrl.IBRLConfig defaults: IBRL's (1024-wide, 5 critics, beta 10)
+dppo: {}  # uarrl.baselines.dppo.DPPOConfig defaults: DPPO's robomimic state settings
 conditions:
   default: {}
   residual-critic: {sac: {critic_input: residual}}  # Q(s, a_r) of the original residual RL (Eq. 7)
@@ -31,21 +34,29 @@ conditions:
   # the committed Lift result: until success 0.95 (stage long@..., frozen: hours of CPU)
   long: {seeds: [0, 1, 2], total_steps: 300000, eval_every: 10000, eval_episodes: 20, decay_rate: 200000}
 target_success: 0.95
+horizon: null  # the task's own horizon (robomimic's)
 workers: 2
 device: auto
 profiles:
-  quick:  # the paper's settings for its first 3000 steps, 2 seeds: a pipeline check, not the paper's curves
+  quick:  # the paper's settings for its first 2000 steps, 2 seeds: a pipeline check, not the paper's curves
     seeds: [0, 1]
-    total_steps: {lift-gmm: 3000, can-gmm: 3000, square-gmm: 3000, lift-mlp: 3000}
-    eval_every: 1500
-    eval_episodes: 8
+    total_steps: {lift-gmm: 2000, can-gmm: 2000, square-gmm: 2000, lift-mlp: 2000, can-diffusion: 2000,
+                  square-diffusion: 2000}
+    eval_every: 1000
+    eval_episodes: 6
     ibrl: {hidden_sizes: [256, 256]}  # 1024-wide ensembles are GPU-sized
+    dppo: {n_steps: 500}  # four PPO updates in 2000 steps
   smoke:
     seeds: [0, 1]
-    total_steps: {lift-gmm: 40, can-gmm: 40, square-gmm: 40, lift-mlp: 40}
+    total_steps: {lift-gmm: 40, can-gmm: 40, square-gmm: 40, lift-mlp: 40, can-diffusion: 40, square-diffusion: 40}
     eval_every: 20
     eval_episodes: 1
-    decay_rate: {lift-gmm: 20, can-gmm: 20, square-gmm: 20, lift-mlp: 20}
+    decay_rate: {lift-gmm: 20, can-gmm: 20, square-gmm: 20, lift-mlp: 20, can-diffusion: {distance: 20, ensemble: 20},
+                 square-diffusion: {distance: 20, ensemble: 20}}
     sac: {learning_starts: 10, batch_size: 8, hidden_sizes: [16, 16]}
-    policy_decorator: {H: {lift-gmm: 40, can-gmm: 40, square-gmm: 40, lift-mlp: 40}}
+    policy_decorator: {H: {lift-gmm: 40, can-gmm: 40, square-gmm: 40, lift-mlp: 40, can-diffusion: 40,
+                           square-diffusion: 40}}
     ibrl: {learning_starts: 10, batch_size: 8, hidden_sizes: [16, 16]}
+    dppo: {n_steps: 10, minibatch_size: 8, update_epochs: 1, critic_warmup_updates: 1, critic_hidden_sizes: [16]}
+    horizon: 25  # short episodes: the pipeline's tests are about plumbing, not learning
+    workers: 1  # 40-step runs: spawning a process per seed would cost more than it saves

@@ -1,4 +1,4 @@
-# Parameters of notebooks/09_figures.py: the panels of the GMM figure, each {curve label: run cell}.
+# Parameters of notebooks/09_figures.py: the panels of the GMM and diffusion figures, each {curve label: run cell}.
 panels:
   Lift (MH):
     ours (distance): lift-gmm_ours-distance
@@ -18,4 +18,19 @@ panels:
     Policy Decorator: square-gmm_policy-decorator
     IBRL: square-gmm_ibrl
     IBRL-RPL: square-gmm_ibrl-rpl
+diffusion_panels:  # Fig. 4: the diffusion base policies (DPPO's robomimic MH data)
+  Can (MH):
+    ours (distance): can-diffusion_ours-distance
+    ours (ensemble): can-diffusion_ours-ensemble
+    RPL: can-diffusion_rpl
+    Policy Decorator: can-diffusion_policy-decorator
+    IBRL: can-diffusion_ibrl
+    DPPO: can-diffusion_dppo
+  Square (MH):
+    ours (distance): square-diffusion_ours-distance
+    ours (ensemble): square-diffusion_ours-ensemble
+    RPL: square-diffusion_rpl
+    Policy Decorator: square-diffusion_policy-decorator
+    IBRL: square-diffusion_ibrl
+    DPPO: square-diffusion_dppo
 target_success: 0.95

@@ -56,15 +56,23 @@ def test_smoke_pipeline_trains_and_calibrates_every_base_policy(project):
 
 def test_smoke_pipeline_draws_every_figure(project):
     figures = project / "figures" / "smoke"
-    for name in ("gmm_success", "critic_ablation", "threshold_strategies", "decay_rates"):
+    for name in ("gmm_success", "diffusion_success", "critic_ablation", "threshold_strategies", "decay_rates"):
         assert (figures / f"{name}.png").stat().st_size > 0 and (figures / f"{name}.pdf").stat().st_size > 0
     summary = pd.read_csv(project / "results" / "smoke" / "summary.csv")
-    assert sorted(summary["cell"]) == sorted(f"{b}-gmm_{m}" for b in ("lift", "can", "square")
-                                             for m in ("ours-distance", "rpl"))
+    gmm = [f"{t}-gmm_{m}" for t in ("lift", "can", "square")
+           for m in ("ours-distance", "rpl", "policy-decorator", "ibrl", "ibrl-rpl")]
+    diffusion = [f"{t}-diffusion_{m}" for t in ("can", "square")
+                 for m in ("ours-distance", "ours-ensemble", "rpl", "policy-decorator", "ibrl", "dppo")]
+    assert sorted(summary["cell"]) == sorted(gmm + diffusion)  # every method of both figures
     assert (summary["seeds"] == 2).all() and (summary["budget_steps"] == 40).all()
     records = pd.read_csv(project / "results" / "smoke" / "runs" / "lift-gmm_rpl" / "lift-gmm_rpl_s1.csv")
     assert records["step"].tolist() == [0, 20, 40] and set(records["metric"]) == {"none"}
     assert (records["base_action_fraction"] == 0).all()  # RPL: never the base action alone
+    dppo = pd.read_csv(project / "results" / "smoke" / "runs" / "can-diffusion_dppo" / "can-diffusion_dppo_s0.csv")
+    assert set(dppo["method"]) == {"dppo"} and dppo["tau"].isna().all()
+    decorator = pd.read_csv(project / "results" / "smoke" / "runs" / "lift-gmm_policy-decorator"
+                            / "lift-gmm_policy-decorator_s0.csv")
+    assert decorator["learner_success_rate"].between(0, 1).all()  # its own evaluation protocol too
     status = sh("dvc", "status", "figures", cwd=project).stdout
     assert "up to date" in status
 

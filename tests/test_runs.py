@@ -92,6 +92,14 @@ def test_baseline_cells_from_params():
     assert cell_specs("lift-gmm", "policy-decorator", "alpha-0.05", settings)[0].alpha == 0.05
     greedy = cell_specs("lift-gmm", "ibrl-rpl", "greedy", settings)[0]
     assert greedy.ibrl == {"hidden_sizes": [64], "beta": 1e9} and greedy.run_id == "lift-gmm_ibrl-rpl_greedy_s0"
+    table = {**settings, "total_steps": {"can-diffusion": 100}, "horizon": 30,
+             "decay_rate": {"can-diffusion": {"distance": 400, "ensemble": 500}}}
+    ensemble = cell_specs("can-diffusion", "ours-ensemble", "default", table)[0]
+    assert (ensemble.decay_rate, ensemble.horizon) == (500, 30)  # Table 3: a decay rate per metric
+    assert cell_specs("can-diffusion", "ours-distance", "default", table)[0].decay_rate == 400
+    table["decay_rate"] = {"can-diffusion": {"distance": 400}}
+    with pytest.raises(ValueError, match="no value for metric 'ensemble'"):
+        cell_specs("can-diffusion", "ours-ensemble", "default", table)
     with pytest.raises(ValueError, match=r"missing \['policy_decorator'\]"):
         cell_specs("lift-gmm", "policy-decorator", "default",
                    {k: v for k, v in settings.items() if k != "policy_decorator"})
@@ -115,8 +123,10 @@ def test_baselines_run_through_the_runner(setup, method):
 def test_dppo_runs_through_the_runner_on_a_diffusion_base_only(setup):
     dppo = {"ft_denoising_steps": 2, "n_steps": 20, "minibatch_size": 16, "update_epochs": 1,
             "critic_warmup_updates": 0, "critic_hidden_sizes": [8]}
-    spec = RunSpec(base="lift-diffusion", method="dppo", total_steps=60, eval_every=60, eval_episodes=1, dppo=dppo)
+    spec = RunSpec(base="lift-diffusion", method="dppo", total_steps=60, eval_every=60, eval_episodes=1, dppo=dppo,
+                   horizon=15)
     frame = run_experiment(spec, setup, device="cpu", progress=False)
+    assert frame["episodes"].iloc[-1] == 4 and np.isfinite(frame["critic_loss"].iloc[-1])  # 15-step episodes
     on_disk = pd.read_csv(setup.runs / "lift-diffusion_dppo" / "lift-diffusion_dppo_s0.csv")
     assert list(on_disk.columns[: len(COLUMNS)]) == COLUMNS and on_disk["step"].tolist() == [0, 60]
     assert set(frame["method"]) == {"dppo"} and (frame["base_action_fraction"] == 0).all()

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import pandas as pd
 import seaborn as sns
 
@@ -12,16 +13,35 @@ from uarrl.io import atomic_path
 
 
 def learning_curves(ax, frame: pd.DataFrame, y: str = "success_rate", hue: str = "label",
-                    ylabel: str = "success rate", title: str | None = None) -> None:
+                    ylabel: str = "success rate", title: str | None = None, hue_order: list | None = None) -> None:
     """Mean over seeds of ``y`` vs env steps, one line per ``hue``, with a bootstrap 95% band."""
-    sns.lineplot(data=frame, x="step", y=y, hue=hue, errorbar=("ci", 95), seed=0, marker="o",
-                 markersize=4, ax=ax)
+    sns.lineplot(data=frame, x="step", y=y, hue=hue, hue_order=hue_order, errorbar=("ci", 95), seed=0,
+                 marker="o", markersize=4, ax=ax)
     ax.set_xlabel("environment steps")
     ax.set_ylabel(ylabel)
     if y in ("success_rate", "base_action_fraction"):
         ax.set_ylim(-0.03, 1.03)
     if title:
         ax.set_title(title)
+
+
+def panel_figure(frame: pd.DataFrame, panels: dict[str, dict[str, str]], profile: str,
+                 legend_title: str | None = None, panel_width: float = 4.6):
+    """One panel per ``{title: {curve label: cell}}`` of run records ``frame`` (with ``cell``).
+
+    Curves are selected by cell, so one label (say "RPL") may name a different cell in each
+    panel; a label keeps its colour across panels when the panels list their curves in the
+    same order. The figure is stamped with the profile and budget.
+    """
+    fig, axes = plt.subplots(1, len(panels), figsize=(panel_width * len(panels), 3.8), squeeze=False)
+    for ax, (title, curves) in zip(axes[0], panels.items()):
+        label_of = {cell: label for label, cell in curves.items()}
+        learning_curves(ax, frame[frame["cell"].isin(label_of)].assign(label=lambda f: f["cell"].map(label_of)),
+                        title=title, hue_order=list(curves))
+        ax.legend(title=legend_title, fontsize=7)
+    stamp(fig, profile, frame)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    return fig
 
 
 def budget_label(frame: pd.DataFrame) -> str:

@@ -81,6 +81,7 @@ class RunSpec:
     minimum: float = 0.0  # exponential decay to a minimum threshold, as a fraction of U (ablation)
     U: float | None = None  # None: the calibrated U of (base, metric)
     checkpoint_every: int = 10_000
+    horizon: int | None = None  # None: the task's own; shorter only for the smoke profile's tiny runs
     sac: dict = field(default_factory=dict)  # ours, rpl, policy-decorator
     alpha: float = 0.1  # policy-decorator: residual bound
     H: float = 400_000  # policy-decorator: progressive exploration reaches 1 at step H
@@ -130,7 +131,9 @@ def cell_specs(base: str, method: str, condition: str, settings: dict) -> list[R
     """The run specs (one per seed) of a cell, from notebook 04's parameters.
 
     ``settings`` holds :data:`CELL_SETTINGS`: ``total_steps`` and ``decay_rate`` map base policy
-    names to values (a budget per task); ``conditions`` maps condition names to overrides of
+    names to values (a budget per task; a decay rate may also map metric names to values, as
+    the paper's Table 3 does for the diffusion policies); an optional ``horizon`` shortens the
+    episodes (the smoke profile); ``conditions`` maps condition names to overrides of
     RunSpec fields, of ``seeds``, ``sac`` and ``ibrl`` (merged) or ``decay_scale`` (multiplies
     the decay rate). A baseline's own settings (:data:`METHOD_SETTINGS`) are needed only for it:
     ``policy_decorator`` maps ``alpha`` and ``H`` to a value per base policy, ``ibrl`` and
@@ -159,9 +162,15 @@ def cell_specs(base: str, method: str, condition: str, settings: dict) -> list[R
 
     fields_ = {"base": base, "method": method, "metric": metric, "condition": condition,
                "total_steps": for_base(settings["total_steps"], "total_steps"), "eval_every": settings["eval_every"],
-               "eval_episodes": settings["eval_episodes"],
-               "decay_rate": for_base(settings["decay_rate"], "decay_rate") * scale,
-               "checkpoint_every": settings["checkpoint_every"], "sac": sac}
+               "eval_episodes": settings["eval_episodes"], "checkpoint_every": settings["checkpoint_every"], "sac": sac,
+               "horizon": settings.get("horizon")}
+    if method == "ours":  # the only method with a threshold; its decay rate may depend on the metric
+        decay = for_base(settings["decay_rate"], "decay_rate")
+        if isinstance(decay, dict):
+            if metric not in decay:
+                raise ValueError(f"run settings: decay_rate of {base!r} has no value for metric {metric!r}: {decay}")
+            decay = decay[metric]
+        fields_["decay_rate"] = decay * scale
     if method == "policy-decorator":
         fields_.update({name: for_base(settings["policy_decorator"][name], f"policy_decorator.{name}")
                         for name in ("alpha", "H")})
@@ -224,12 +233,12 @@ def run_experiment(spec: RunSpec, layout: Layout, device: str = "auto", progress
     if spec.method == "dppo":  # on-policy: its own loop
         def train(resume: bool):
             config = DPPOConfig(**{**spec.dppo, "device": device})
-            return dppo.run(make(task), make(task), base, config, cfg, resume)
+            return dppo.run(make(task, spec.horizon), make(task, spec.horizon), base, config, cfg, resume)
     else:
         make_agent, switch = method_parts(spec, base, base_spec, layout, device)
 
         def train(resume: bool):
-            return learn(make(task), make(task), base, make_agent, switch, cfg, resume)
+            return learn(make(task, spec.horizon), make(task, spec.horizon), base, make_agent, switch, cfg, resume)
     try:
         records, _ = train(resume=True)
     except CheckpointMismatch as err:
