@@ -28,6 +28,7 @@ panels = {  # panel title -> {curve label: run cell of notebook 04}
                               "residual Q(s, a_r)": "lift-gmm_rpl_residual-critic"},
 }
 target_success = 0.95
+name = "critic_ablation"  # file stem of the figure and the table (another for a longer budget's cells)
 profile = "quick"
 root = ".."
 
@@ -47,7 +48,7 @@ frame = load_cells(layout.runs, list(labels))
 
 # %%
 fig = panel_figure(frame, panels, profile, legend_title="critic", panel_width=5.2)
-save_figure(fig, layout.figures / "critic_ablation")
+save_figure(fig, layout.figures / name)
 plt.show()
 
 # %% [markdown]
@@ -55,6 +56,6 @@ plt.show()
 
 # %%
 table = summarize(frame, target_success).assign(critic=lambda t: t["cell"].map(labels))
-with atomic_path(layout.results / "critic_ablation.csv") as tmp:
+with atomic_path(layout.results / f"{name}.csv") as tmp:
     table.to_csv(tmp, index=False)
 table

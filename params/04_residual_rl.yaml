@@ -33,6 +33,10 @@ conditions:
   H-1M: {H: 1000000}
   # the committed Lift result: until success 0.95 (stage long@..., frozen: hours of CPU)
   long: {seeds: [0, 1, 2], total_steps: 300000, eval_every: 10000, eval_episodes: 20, decay_rate: 200000}
+  # the critic ablation at a budget this machine allows (3 seeds x 5e4 steps; with method rpl, as the paper)
+  critic-long: {seeds: [0, 1, 2], total_steps: 50000, eval_every: 5000, eval_episodes: 20}
+  critic-long-residual: {seeds: [0, 1, 2], total_steps: 50000, eval_every: 5000, eval_episodes: 20,
+                         sac: {critic_input: residual}}
 target_success: 0.95
 horizon: null  # the task's own horizon (robomimic's)
 workers: 2
@@ -43,7 +47,7 @@ profiles:
     total_steps: {lift-gmm: 2000, can-gmm: 2000, square-gmm: 2000, lift-mlp: 2000, can-diffusion: 2000,
                   square-diffusion: 2000}
     eval_every: 1000
-    eval_episodes: 6
+    eval_episodes: 4  # 8 episodes per point over the 2 seeds: 34 cells must fit the hour
     ibrl: {hidden_sizes: [256, 256]}  # 1024-wide ensembles are GPU-sized
     dppo: {n_steps: 500}  # four PPO updates in 2000 steps
   smoke:

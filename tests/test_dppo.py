@@ -11,7 +11,7 @@ from uarrl.algorithm import RunConfig
 from uarrl.baselines import dppo
 from uarrl.baselines.dppo import DPPO, DPPOConfig
 from uarrl.envs import make
-from uarrl.policies import DiffusionPolicy, GaussianMLPPolicy, train_bc
+from uarrl.policies import DiffusionPolicy, Ensemble, GaussianMLPPolicy, train_bc
 
 OBS, ACT, K = 3, 2, 5
 
@@ -46,6 +46,17 @@ def test_before_fine_tuning_it_samples_as_the_base_policy():
     # exploring, even the last (deterministic) denoising step adds noise of at least min_sampling_std
     chains = agent.sample_chain(torch.as_tensor(obs).repeat(200, 1))
     assert chains[:, -1].std(dim=0).min() > 0.5 * agent.cfg.min_sampling_std
+
+
+def test_an_ensemble_fine_tunes_the_member_it_executes():
+    members = [tiny_diffusion(), DiffusionPolicy(OBS, ACT, hidden_sizes=(16,), denoising_steps=K)]
+    ensemble = Ensemble(members)
+    agent = DPPO(ensemble, DPPOConfig(ft_denoising_steps=2, device="cpu"))
+    obs = np.zeros((3, OBS), np.float32)
+    torch.manual_seed(4)
+    expected = ensemble.act(obs)  # the ensemble acts with member 0
+    torch.manual_seed(4)
+    np.testing.assert_allclose(agent.act(obs), expected, atol=1e-6)
 
 
 def test_gae_over_env_steps_stops_at_episode_ends():

@@ -40,6 +40,7 @@ from uarrl.agent import check_finite, mlp
 from uarrl.algorithm import (RunConfig, TrainStats, episode_seed, evaluate, fingerprint_of, load_run,
                              save_run)
 from uarrl.policies.diffusion import DiffusionPolicy
+from uarrl.policies.ensemble import Ensemble
 from uarrl.utils import check_obs, progress_bar, resolve_device, seed_everything
 
 
@@ -75,10 +76,14 @@ class DPPOConfig:
 class DPPO:
     """A diffusion policy whose last K' denoising steps are fine-tuned with PPO, and its critic.
 
-    It acts as a base policy does (``reset``, ``act``), so it is evaluated like one.
+    It acts as a base policy does (``reset``, ``act``), so it is evaluated like one. Given an
+    ensemble of diffusion policies it fine-tunes member 0, the member whose actions the
+    ensemble executes.
     """
 
-    def __init__(self, base: DiffusionPolicy, config: DPPOConfig | None = None):
+    def __init__(self, base: DiffusionPolicy | Ensemble, config: DPPOConfig | None = None):
+        if isinstance(base, Ensemble):
+            base = base.members[0]
         if not isinstance(base, DiffusionPolicy):
             raise ValueError(f"DPPO fine-tunes a diffusion base policy, got {type(base).__name__}")
         self.cfg = cfg = config or DPPOConfig()
@@ -192,7 +197,7 @@ class DPPO:
         return ("actor", "critic", "actor_opt", "critic_opt")
 
 
-def run(env, eval_env, base: DiffusionPolicy, dppo: DPPOConfig | None = None, cfg: RunConfig | None = None,
+def run(env, eval_env, base: DiffusionPolicy | Ensemble, dppo: DPPOConfig | None = None, cfg: RunConfig | None = None,
         resume: bool = True) -> tuple[list[dict], DPPO]:
     """Fine-tune ``base`` with DPPO on ``env``: records as :func:`uarrl.algorithm.learn` writes them.
 
