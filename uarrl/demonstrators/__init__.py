@@ -9,12 +9,16 @@ randomness comes from ``rng``, so a seed reproduces an episode.
 :data:`PROFICIENT` gives smooth, consistent demonstrations like robomimic's "PH" data;
 :data:`MH_OPERATORS` (two "better", two "okay", two "worse") differ in speed, action noise,
 hesitation, approach paths and regrasps, like its multi-human "MH" data.
+
+Franka Kitchen has its own joint-velocity script, :class:`KitchenDemonstrator`
+(:mod:`uarrl.demonstrators.kitchen`), built from the sub-tasks to perform.
 """
 
 from __future__ import annotations
 
 from uarrl.demonstrators.base import MH_OPERATORS, PROFICIENT, Operator, ScriptedDemonstrator
 from uarrl.demonstrators.can import CanDemonstrator
+from uarrl.demonstrators.kitchen import KitchenDemonstrator
 from uarrl.demonstrators.lift import LiftDemonstrator
 from uarrl.demonstrators.square import SquareDemonstrator
 
@@ -28,4 +32,4 @@ def make_demonstrator(task: str, operator: Operator = PROFICIENT) -> ScriptedDem
     return DEMONSTRATORS[task](operator)
 
 
-__all__ = ["Operator", "PROFICIENT", "MH_OPERATORS", "make_demonstrator", "DEMONSTRATORS"]
+__all__ = ["Operator", "PROFICIENT", "MH_OPERATORS", "make_demonstrator", "DEMONSTRATORS", "KitchenDemonstrator"]

@@ -10,6 +10,7 @@ failure that ends the episode), and ``truncated`` only at the horizon.
 | ``lift`` | robosuite Lift (:mod:`uarrl.envs.manipulation`) | 19 | 7 | 300 |
 | ``can`` | robosuite PickPlaceCan | 23 | 7 | 300 |
 | ``square`` | robosuite NutAssemblySquare | 23 | 7 | 400 |
+| ``kitchen-complete``, ``kitchen-partial``, ``kitchen-mixed`` | Franka Kitchen (:mod:`uarrl.envs.kitchen`) | 60 | 9 | 280 |
 """
 
 from __future__ import annotations
@@ -18,10 +19,14 @@ import functools
 
 import gymnasium as gym
 
+from uarrl.envs.kitchen import HORIZON as KITCHEN_HORIZON
+from uarrl.envs.kitchen import TASKS as KITCHEN_TASKS
+from uarrl.envs.kitchen import KitchenEnv
 from uarrl.envs.manipulation import TASKS as ROBOSUITE_TASKS
 from uarrl.envs.point_gap import PointGapDemonstrator, PointGapEnv, make_demonstrations
 
-HORIZONS = {"point-gap": 50, **{task: spec.horizon for task, spec in ROBOSUITE_TASKS.items()}}
+HORIZONS = {"point-gap": 50, **{task: spec.horizon for task, spec in ROBOSUITE_TASKS.items()},
+            **{task: KITCHEN_HORIZON for task in KITCHEN_TASKS}}
 
 
 def make(task: str, horizon: int | None = None, **kwargs) -> gym.Env:
@@ -32,6 +37,8 @@ def make(task: str, horizon: int | None = None, **kwargs) -> gym.Env:
         from uarrl.envs.manipulation import RobosuiteEnv
 
         env = RobosuiteEnv(task, **kwargs)
+    elif task in KITCHEN_TASKS:
+        env = KitchenEnv(task, **kwargs)
     else:
         raise ValueError(f"unknown task {task!r}; available: {sorted(HORIZONS)}")
     return gym.wrappers.TimeLimit(env, max_episode_steps=horizon or HORIZONS[task])
