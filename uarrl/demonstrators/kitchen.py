@@ -147,6 +147,7 @@ class KitchenDemonstrator:
         self.arm = ArmController(env, rng, self.style.noise, self.style.noise_corr)
         self.speed = self.style.speed * self._vary(0.85, 1.15)
         self.fingers = OPEN
+        self.finished = False  # all routines run: from here on the hand holds still
         self.script = self._script()
 
     def __call__(self, obs: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -209,6 +210,7 @@ class KitchenDemonstrator:
     def _script(self) -> Iterator[np.ndarray]:
         for element in self.elements:
             yield from ROUTINES[element](self)
+        self.finished = True
         here = self.arm.grip_point()
         while True:  # all done: hold the hand still
             yield self.arm.to_pose(here, (0, self.arm.axes()[:, 0]), self.arm.axes()[:, 2], self.fingers, self.speed)
