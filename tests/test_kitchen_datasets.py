@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from uarrl.datasets import load_d4rl, load_kitchen, load_minari, write_d4rl, write_minari
-from uarrl.datasets.generate_kitchen import SCRIPTED, generate_kitchen, plan_episode, plan_jobs
+from uarrl.datasets.generate_kitchen import MAX_PLAN, SCRIPTED, generate_kitchen, plan_episode, plan_jobs
 from uarrl.datasets.kitchen import Episode
 from uarrl.envs.kitchen import ELEMENT_GOALS, ELEMENT_INDICES, TASK_ELEMENTS, goal_vector
 
@@ -194,7 +194,7 @@ def test_episode_plans_follow_d4rls_datasets():
     rng = np.random.default_rng(0)
     assert plan_episode("complete", rng) == TASK_ELEMENTS["complete"]
     mixed = [plan_episode("mixed", rng) for _ in range(300)]
-    assert all(2 <= len(p) <= len(SCRIPTED) and set(p) <= set(SCRIPTED) for p in mixed)
+    assert all(2 <= len(p) <= MAX_PLAN and len(set(p)) == len(p) and set(p) <= set(SCRIPTED) for p in mixed)
     assert not any(set(TASK_ELEMENTS["mixed"]) <= set(p) for p in mixed)  # none can solve mixed
     assert len(set(mixed)) > 50  # undirected: many orders and subsets
     partial = [plan_episode("partial", rng, full_share=0.3) for _ in range(1000)]

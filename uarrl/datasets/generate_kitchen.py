@@ -2,7 +2,7 @@
 
 * ``complete``: every episode performs the four targets in D4RL's order (microwave, kettle,
   light switch, slide cabinet); only solved episodes are kept, like D4RL's positive demos.
-* ``partial``: undirected play in kitchen-partial: each episode performs two to five of the
+* ``partial``: undirected play in kitchen-partial: each episode performs two to four of the
   five scripted sub-tasks in a random order; a share (``full_share``) performs the four
   targets in order, so a subset of the data solves the task.
 * ``mixed``: undirected play in kitchen-mixed (targets microwave, kettle, bottom burner, light
@@ -37,6 +37,7 @@ LAYOUTS = ("d4rl", "minari")
 SCRIPTED = tuple(READY)  # the sub-tasks the demonstrator can perform
 JOB_SIZE = 10  # episodes per job: the unit of parallel work and of seeding
 MAX_ATTEMPTS = 10  # complete: attempts per kept episode before giving up
+MAX_PLAN = 4  # sub-tasks in an undirected episode: five do not fit in the 280-step horizon
 
 
 @dataclass(frozen=True)
@@ -57,15 +58,16 @@ def plan_episode(kind: str, rng: np.random.Generator, full_share: float = 0.25) 
     if kind == "complete" or (kind == "partial" and rng.uniform() < full_share):
         return targets
     while True:
-        plan = tuple(str(e) for e in rng.permutation(SCRIPTED)[:rng.integers(2, len(SCRIPTED) + 1)])
+        plan = tuple(str(e) for e in rng.permutation(SCRIPTED)[:rng.integers(2, MAX_PLAN + 1)])
         if kind == "partial" or not set(targets) <= set(plan):
             return plan
 
 
-def collect_episode(env, plan: tuple[str, ...], seed: int, rng: np.random.Generator,
-                    style: Style = Style()) -> Episode:
-    """One seeded episode of the demonstrator performing ``plan`` in ``env`` (a kitchen env)."""
-    demonstrator = KitchenDemonstrator(plan, style)
+def collect_episode(env, plan: tuple[str, ...], seed: int, rng: np.random.Generator, style: Style = Style(),
+                    demonstrator: KitchenDemonstrator | None = None) -> Episode:
+    """One seeded episode of the demonstrator performing ``plan`` in ``env`` (a kitchen env);
+    pass ``demonstrator`` (built for ``plan``) to look at it afterwards."""
+    demonstrator = demonstrator or KitchenDemonstrator(plan, style)
     obs, info = env.reset(seed=seed)
     demonstrator.reset(env.unwrapped, rng)
     observations, actions, states = [obs], [], [info["state"]]

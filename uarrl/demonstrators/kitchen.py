@@ -147,6 +147,7 @@ class KitchenDemonstrator:
         self.arm = ArmController(env, rng, self.style.noise, self.style.noise_corr)
         self.speed = self.style.speed * self._vary(0.85, 1.15)
         self.fingers = OPEN
+        self.ran: list[str] = []  # the elements whose routine has run to its end
         self.finished = False  # all routines run: from here on the hand holds still
         self.script = self._script()
 
@@ -210,6 +211,7 @@ class KitchenDemonstrator:
     def _script(self) -> Iterator[np.ndarray]:
         for element in self.elements:
             yield from ROUTINES[element](self)
+            self.ran.append(element)
         self.finished = True
         here = self.arm.grip_point()
         while True:  # all done: hold the hand still
@@ -287,20 +289,20 @@ class KitchenDemonstrator:
 
     def _light_switch(self) -> Iterator[np.ndarray]:
         """Open fingers either side of the switch lever's tip, then sweep it to the left (-x)."""
-        height = self._site("light_site")[2] - 0.005  # a hair low: pushed high, the hand rides over
+        height = self._site("light_site")[2]
         swept = self._vary(-0.65, -0.55)  # the switch's goal is -0.69, complete below about -0.4
         standoff = self._vary(0.05, 0.08)
 
-        def tip():  # light_site sits 3 cm behind the lever's front end: there the fingertips'
-            # inner pads push it; the fingers' base blocks, deeper in, wedge under the lever
-            return np.r_[self._site("light_site")[:2] - [0.0, 0.005], height]
+        def tip():  # light_site sits 3 cm behind the lever's front end: the fingertips' inner pads
+            # push the lever there; the fingers' base blocks, deeper in, wedge under it
+            return np.r_[self._site("light_site")[:2] - [0.0, 0.01], height]
 
         yield from self._ready("light switch")
         yield from self._fingers(OPEN, (0, Z), Y)
         yield from self._move(lambda: tip() - standoff * Y, (0, Z), Y, 0.01, 15)
         yield from self._move(tip, (0, Z), Y, 0.008, 12, speed=0.3)
         yield from self._move(lambda: tip() - 0.1 * X, (0, Z), Y, 0.0, 20,
-                              speed=0.25, until=lambda: self._joint("light_switch") < swept)
+                              speed=0.3, until=lambda: self._joint("light_switch") < swept)
         back = self.arm.grip_point() - 0.08 * Y
         yield from self._move(lambda: back, (0, Z), Y, 0.03, 10)
 
