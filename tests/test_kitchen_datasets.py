@@ -170,7 +170,8 @@ def test_bad_minari_files_raise_one_clear_error(tmp_path, episodes):
                                      "episode_0/observations/desired_goal/microwave": np.zeros((4, 1))})
     with pytest.raises(ValueError, match=r"observation has shape \(4, 30\), expected \(4, 59\)"):
         load_minari(tmp_path / "m.hdf5", "kitchen-complete")
-    write_hdf5(tmp_path / "f.hdf5", {"episode_0/actions": np.zeros((3, 9)), "episode_0/observations": np.zeros((3, 60))})
+    write_hdf5(tmp_path / "f.hdf5", {"episode_0/actions": np.zeros((3, 9)),
+                                     "episode_0/observations": np.zeros((3, 60))})
     with pytest.raises(ValueError, match=r"observations has shape \(3, 60\), expected \(4, 60\)"):
         load_minari(tmp_path / "f.hdf5", "kitchen-complete")
     (tmp_path / "empty").mkdir()

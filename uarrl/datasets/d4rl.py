@@ -81,7 +81,8 @@ def load_d4rl(path: str | Path, task: str) -> dict[str, np.ndarray]:
     if obs.ndim != 2 or obs.shape[1] != OBS_DIM:
         hint = {59: " (FrankaKitchen-v1's raw observation, as in Minari's datasets)",
                 30: " (positions without the goal)"}.get(obs.shape[-1], "")
-        raise ValueError(f"{path}: observations have shape {obs.shape}{hint}; D4RL's kitchen observations are (N, {OBS_DIM})")
+        raise ValueError(f"{path}: observations have shape {obs.shape}{hint}; "
+                         f"D4RL's kitchen observations are (N, {OBS_DIM})")
     steps = {"actions": (ACT_DIM,), "rewards": (), "terminals": (), "timeouts": (), "next_observations": (OBS_DIM,),
              "infos/qpos": (QPOS_DIM,), "infos/qvel": (STATE_DIM - QPOS_DIM,)}
     for key, step in steps.items():

@@ -20,7 +20,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from uarrl.envs.kitchen import ACT_DIM, ELEMENT_GOALS, ELEMENT_INDICES, OBS_DIM, TASK_ELEMENTS, TASKS, completed, goal_vector
+from uarrl.envs.kitchen import (ACT_DIM, ELEMENT_GOALS, ELEMENT_INDICES, OBS_DIM, TASK_ELEMENTS, TASKS, completed,
+                                goal_vector)
 
 STATE_DIM = 59  # MuJoCo qpos (30) and qvel (29)
 
@@ -82,21 +83,6 @@ def transitions(obs: np.ndarray, next_obs: np.ndarray, actions: np.ndarray, epis
             "episode": np.asarray(episode, np.int64)}
 
 
-def episode_transitions(episodes: list[Episode], task: str) -> dict[str, np.ndarray]:
-    """:func:`transitions` of recorded episodes, plus their ``states`` (those of ``obs``)."""
-    if not episodes:
-        raise ValueError("no episodes")
-
-    def stack(key, part):
-        return np.concatenate([getattr(e, key)[part] for e in episodes])
-
-    before, after = slice(None, -1), slice(1, None)
-    episode = np.repeat(np.arange(len(episodes)), [len(e.actions) for e in episodes])
-    out = transitions(stack("obs", before), stack("obs", after), stack("actions", slice(None)), episode, task)
-    out["states"] = stack("states", before).astype(np.float64)
-    return out
-
-
 def load_kitchen(path: str | Path, task: str) -> dict[str, np.ndarray]:
     """Load a kitchen dataset in either layout: a Minari dataset (its directory, or its
     ``data/main_data.hdf5``) or a D4RL HDF5 file."""
@@ -117,4 +103,4 @@ def _has_episode_groups(path: Path) -> bool:
         return any(k.startswith("episode_") for k in f)
 
 
-__all__ = ["Episode", "load_kitchen", "transitions", "episode_transitions", "check_goal", "goal_elements"]
+__all__ = ["Episode", "load_kitchen", "transitions", "check_goal", "goal_elements"]

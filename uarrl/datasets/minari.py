@@ -99,7 +99,8 @@ def load_minari(path: str | Path, task: str) -> dict[str, np.ndarray]:
     with h5py.File(file, "r") as f:
         names = sorted((k for k in f if EPISODE.fullmatch(k)), key=lambda k: int(k[len("episode_"):]))
         if not names:
-            hint = " (it has top-level 'observations': a D4RL file, see uarrl.datasets.d4rl)" if "observations" in f else ""
+            d4rl = "observations" in f
+            hint = " (it has top-level 'observations': a D4RL file, see uarrl.datasets.d4rl)" if d4rl else ""
             raise ValueError(f"{file} is not a Minari dataset: no episode_<i> groups{hint}")
         episodes = [_read_episode(file, f[name], name) for name in names]
     obs = np.concatenate([o[:-1] for o, _ in episodes])

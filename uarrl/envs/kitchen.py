@@ -7,16 +7,18 @@ switch): D4RL registers ``kitchen-mixed-v0`` on ``KitchenMicrowaveKettleBottomBu
 
 Observation (60, float32), D4RL's ``concatenate([qp, obj_qp, goal])``:
 
-| index | content |
-| --- | --- |
-| 0-6 | arm joint angles (``panda0_joint1`` ... ``joint7``) |
-| 7-8 | finger joint positions |
-| 9-29 | object joint positions: 9-16 burner knobs and burners, 17-18 light switch and light, 19 slide cabinet, 20-21 hinge cabinet doors, 22 microwave door, 23-29 kettle position and quaternion |
-| 30-59 | goal: a 30-vector laid out like ``qpos`` (0-29): D4RL's ``_get_task_goal`` writes each target sub-task's goal at its qpos indices (:data:`ELEMENT_INDICES`), zeros elsewhere |
+* 0-6: arm joint angles (``panda0_joint1`` ... ``joint7``); 7-8: finger joint positions;
+* 9-29: object joint positions: 9-16 burner knobs and burners (11-12 the bottom left one),
+  17-18 light switch and light, 19 slide cabinet, 20-21 hinge cabinet doors, 22 microwave
+  door, 23-29 kettle position and quaternion;
+* 30-59: the goal, a 30-vector laid out like ``qpos`` (0-29): D4RL's ``_get_task_goal``
+  writes each target sub-task's goal at its qpos indices (:data:`ELEMENT_INDICES`), zeros
+  elsewhere.
 
 For kitchen-complete the goal is 0 except ``[47, 48] = -0.69, -0.05`` (light switch),
 ``49 = 0.37`` (slide cabinet), ``52 = -0.75`` (microwave) and ``53-59 = -0.23, 0.75, 1.62,
-0.99, 0, 0, -0.06`` (kettle). The joint positions come from ``FrankaKitchen-v1``'s
+0.99, 0, 0, -0.06`` (kettle); kitchen-mixed's has ``[41, 42] = -0.88, -0.01`` (bottom burner)
+instead of the slide cabinet's entry. The joint positions come from ``FrankaKitchen-v1``'s
 ``observation`` (its entries 0-8 and 18-38) and so carry its small observation noise; D4RL's
 own noise is larger (``robot_noise_ratio`` 0.1 on robot and objects, against 0.01 and 0.0005).
 
@@ -24,7 +26,8 @@ Action (9): joint velocities in [-1, 1] (x 2 rad/s; the last two drive the finge
 Reward: the number of target sub-tasks completed at that step (each counts once per episode, a
 sub-task is complete within 0.3 of its goal, D4RL's ``BONUS_THRESH``). ``info`` holds
 ``tasks_completed`` (the completed sub-tasks, in order of completion), ``score`` (their share
-of the four) and ``success`` (all four); success terminates, the horizon (280) truncates.
+of the four), ``success`` (all four) and ``state`` (MuJoCo qpos and qvel); success
+terminates, the horizon (280) truncates.
 """
 
 from __future__ import annotations
