@@ -8,12 +8,12 @@
 * ``mixed``: undirected play in kitchen-mixed (targets microwave, kettle, bottom burner, light
   switch): random sub-task sequences that never hold all four targets, so no episode solves it.
 
-These follow D4RL's datasets (``d4rl/kitchen/__init__.py``, Minari's dataset cards); the
-paper's text swaps the descriptions of partial and mixed. D4RL's play data also shows the
-hinge cabinet and the top burner, which have no scripted routine here. An episode ends with
-success, at the horizon, or once its last sub-task's routine is done (then it counts as
-truncated). Episodes are collected in fixed-size jobs with their own seeds, so a dataset is
-the same whatever the number of worker processes.
+These follow D4RL's datasets (``d4rl/kitchen/__init__.py``, Minari's dataset cards): partial
+holds some full solutions and mixed none (this project's issue 7 had the two the other way
+round). D4RL's play data also shows the hinge cabinet and the top burner, which have no
+scripted routine here. An episode ends with success, at the horizon, or once its last
+sub-task's routine is done (then it counts as truncated). Episodes are collected in fixed-size
+jobs with their own seeds, so a dataset is the same whatever the number of worker processes.
 """
 
 from __future__ import annotations
