@@ -191,11 +191,8 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
     hp = agent.cfg
     buffer = ReplayBuffer(obs_dim, act_dim, hp.buffer_size, seed=cfg.seed)
     eval_base, eval_switch = copy.deepcopy(base), copy.deepcopy(switch)  # own recurrent state
-    fingerprint = fingerprint_of(agent, cfg, switch)
-    step, episode, records, stats, wall_before = 0, 0, [], TrainStats(), 0.0
-    ckpt = Path(cfg.checkpoint_path) if cfg.checkpoint_path else None
-    if ckpt is not None and resume and ckpt.exists():
-        step, episode, records, stats, wall_before = load_run(ckpt, fingerprint, agent, buffer)
+    ckpt, fingerprint, (step, episode, records, stats, wall_before) = start_or_resume(cfg, agent, switch, buffer,
+                                                                                   resume)
     started = time.perf_counter()
 
     def wall() -> float:  # seconds spent in this run, summed over resumes
@@ -250,6 +247,16 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
         record(step)
     bar.close()
     return records, agent
+
+
+def start_or_resume(cfg: RunConfig, agent, switch, buffer, resume: bool):
+    """``(checkpoint path or None, fingerprint, (step, episode, records, stats, wall_s))``: a fresh
+    start, or the state of ``cfg.checkpoint_path`` loaded into ``agent`` and ``buffer``."""
+    fingerprint = fingerprint_of(agent, cfg, switch)
+    ckpt = Path(cfg.checkpoint_path) if cfg.checkpoint_path else None
+    if ckpt is not None and resume and ckpt.exists():
+        return ckpt, fingerprint, load_run(ckpt, fingerprint, agent, buffer)
+    return ckpt, fingerprint, (0, 0, [], TrainStats(), 0.0)
 
 
 def fingerprint_of(agent, cfg: RunConfig, switch) -> dict:

@@ -50,3 +50,15 @@ def load_checkpoint(path: str | Path, expected_kind: str) -> dict:
         kind = state.get("kind") if isinstance(state, dict) else type(state).__name__
         raise ValueError(f"checkpoint {path} holds {kind!r}, expected a {expected_kind!r} checkpoint")
     return state
+
+
+def require_hdf5(path: str | Path, what: str) -> Path:
+    """``path`` as a Path if it is an HDF5 file; else one clear error naming ``what`` was expected."""
+    import h5py
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{what} not found: {path}")
+    if not h5py.is_hdf5(path):
+        raise ValueError(f"{path} is not an HDF5 file")
+    return path

@@ -29,7 +29,6 @@ from __future__ import annotations
 import copy
 import time
 from dataclasses import asdict, dataclass
-from pathlib import Path
 
 import numpy as np
 import torch
@@ -37,8 +36,7 @@ from torch import nn
 from torch.distributions import Normal
 
 from uarrl.agent import check_finite, mlp
-from uarrl.algorithm import (RunConfig, TrainStats, episode_seed, evaluate, fingerprint_of, load_run,
-                             save_run)
+from uarrl.algorithm import RunConfig, TrainStats, episode_seed, evaluate, save_run, start_or_resume
 from uarrl.policies.diffusion import DiffusionPolicy
 from uarrl.policies.ensemble import Ensemble
 from uarrl.utils import check_obs, progress_bar, resolve_device, seed_everything
@@ -208,11 +206,7 @@ def run(env, eval_env, base: DiffusionPolicy | Ensemble, dppo: DPPOConfig | None
     cfg = cfg or RunConfig()
     seed_everything(cfg.seed)
     agent = DPPO(base, dppo)
-    fingerprint = fingerprint_of(agent, cfg, None)
-    step, episode, records, stats, wall_before = 0, 0, [], TrainStats(), 0.0
-    ckpt = Path(cfg.checkpoint_path) if cfg.checkpoint_path else None
-    if ckpt is not None and resume and ckpt.exists():
-        step, episode, records, stats, wall_before = load_run(ckpt, fingerprint, agent, None)
+    ckpt, fingerprint, (step, episode, records, stats, wall_before) = start_or_resume(cfg, agent, None, None, resume)
     started = time.perf_counter()
     next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
 

@@ -123,14 +123,19 @@ class IBRL:
         return (a_b + self.cfg.residual_scale * a).clamp(-1.0, 1.0) if self.cfg.residual else a
 
     def value(self, critics: nn.ModuleList, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        """(B,) min over a random ``critic_subset`` of the critics of Q_i(s, action)."""
-        chosen = torch.randperm(self.cfg.num_critics, device=self.device)[: self.cfg.critic_subset]
-        return q_values(critics, obs, action)[chosen].min(dim=0).values
+        """(B,) min over ``critics`` of Q_i(s, action)."""
+        return q_values(critics, obs, action).min(dim=0).values
 
     def select(self, critics: nn.ModuleList, obs: torch.Tensor, proposals: torch.Tensor,
                greedy: bool) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """Choose one of ``proposals`` (P, B, A) per row by softmax(beta * Q): (action, index, value)."""
-        q = torch.stack([self.value(critics, obs, p) for p in proposals])  # (P, B)
+        """Choose one of ``proposals`` (P, B, A) per row by softmax(beta * Q): (action, index, value).
+
+        Every proposal is valued by the same random ``critic_subset`` of the critics, so the
+        comparison is between proposals, not between critics; only those critics are evaluated.
+        """
+        chosen = torch.randperm(self.cfg.num_critics)[: self.cfg.critic_subset].tolist()
+        subset = [critics[i] for i in chosen]
+        q = torch.stack([self.value(subset, obs, p) for p in proposals])  # (P, B)
         if greedy or math.isinf(self.cfg.beta):
             index = q.argmax(dim=0)
         else:

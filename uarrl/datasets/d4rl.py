@@ -24,7 +24,7 @@ import numpy as np
 
 from uarrl.datasets.kitchen import STATE_DIM, Episode, check_goal, transitions
 from uarrl.envs.kitchen import ACT_DIM, OBS_DIM, QPOS_DIM, TASK_ELEMENTS, TASKS, completed
-from uarrl.io import atomic_path
+from uarrl.io import atomic_path, require_hdf5
 
 REQUIRED = ("observations", "actions", "rewards", "terminals")
 
@@ -66,11 +66,7 @@ def load_d4rl(path: str | Path, task: str) -> dict[str, np.ndarray]:
     """
     if task not in TASKS:
         raise ValueError(f"unknown kitchen task {task!r}; available: {sorted(TASKS)}")
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"D4RL dataset not found: {path}")
-    if not h5py.is_hdf5(path):
-        raise ValueError(f"{path} is not an HDF5 file")
+    path = require_hdf5(path, "D4RL dataset")
     with h5py.File(path, "r") as f:
         missing = [k for k in REQUIRED if not isinstance(f.get(k), h5py.Dataset)]
         if missing:

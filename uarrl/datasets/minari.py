@@ -29,7 +29,7 @@ import numpy as np
 from uarrl.datasets.kitchen import Episode, check_goal, transitions
 from uarrl.envs.kitchen import (ACT_DIM, ELEMENT_GOALS, ELEMENT_INDICES, HORIZON, OBS_DIM, QPOS_DIM, ROBOT_DIM,
                                 TASK_ELEMENTS, TASKS, completed, flat_obs)
-from uarrl.io import atomic_path
+from uarrl.io import atomic_path, require_hdf5
 
 MAIN_FILE = Path("data") / "main_data.hdf5"
 METADATA_FILE = Path("data") / "metadata.json"
@@ -92,10 +92,7 @@ def load_minari(path: str | Path, task: str) -> dict[str, np.ndarray]:
         raise ValueError(f"unknown kitchen task {task!r}; available: {sorted(TASKS)}")
     path = Path(path)
     file = path / MAIN_FILE if path.is_dir() else path
-    if not file.is_file():
-        raise FileNotFoundError(f"Minari dataset not found: {file}")
-    if not h5py.is_hdf5(file):
-        raise ValueError(f"{file} is not an HDF5 file")
+    file = require_hdf5(file, "Minari dataset")
     with h5py.File(file, "r") as f:
         names = sorted((k for k in f if EPISODE.fullmatch(k)), key=lambda k: int(k[len("episode_"):]))
         if not names:

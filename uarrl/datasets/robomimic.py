@@ -19,7 +19,7 @@ import h5py
 import numpy as np
 
 from uarrl.envs.manipulation import ACT_DIM, TASKS, env_args, obs_dim, obs_layout, split_obs
-from uarrl.io import atomic_path
+from uarrl.io import atomic_path, require_hdf5
 
 DEMO_NAME = re.compile(r"demo_(\d+)")
 STEP_FIELDS = ("actions", "rewards", "dones", "states")
@@ -85,11 +85,7 @@ def load_robomimic(path: str | Path, task: str, filter_key: str | None = None) -
     ``filter_key`` only those listed in ``mask/<filter_key>``.
     """
     _check_task(task)
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"robomimic dataset not found: {path}")
-    if not h5py.is_hdf5(path):
-        raise ValueError(f"{path} is not an HDF5 file")
+    path = require_hdf5(path, "robomimic dataset")
     with h5py.File(path, "r") as f:
         data = f.get("data")
         if not isinstance(data, h5py.Group):
