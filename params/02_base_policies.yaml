@@ -26,8 +26,7 @@ profiles:
       can-diffusion: {steps: 2000, ensemble: 3}
       square-diffusion: {steps: 2000, ensemble: 3}
     eval_episodes: 20
-    curve_points: 2
-    curve_episodes: 5
+    curve_points: 0  # no success-during-training curve: the final evaluation is what the runs use
   smoke:
     policies:
       lift-gmm: {steps: 4, policy_kwargs: {hidden_size: 8, num_layers: 1, seq_len: 4}}

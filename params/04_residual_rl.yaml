@@ -46,8 +46,8 @@ profiles:
     seeds: [0, 1]
     total_steps: {lift-gmm: 2000, can-gmm: 2000, square-gmm: 2000, lift-mlp: 2000, can-diffusion: 2000,
                   square-diffusion: 2000}
-    eval_every: 1000
-    eval_episodes: 4  # 8 episodes per point over the 2 seeds: 34 cells must fit the hour
+    eval_every: 2000  # evaluated at the start and the end only: 34 cells must fit the hour
+    eval_episodes: 4  # 8 episodes per point over the 2 seeds
     ibrl: {hidden_sizes: [256, 256]}  # 1024-wide ensembles are GPU-sized
     dppo: {n_steps: 500}  # four PPO updates in 2000 steps
   smoke:
