@@ -30,3 +30,9 @@ def distance(demos):
 @pytest.fixture
 def rng():
     return np.random.default_rng(0)
+
+
+def pytest_collection_modifyitems(items):
+    """The smoke pipeline first: with `-n 2 --dist loadfile` (pyproject.toml) its file goes to
+    one worker at once and runs its minutes there, while the other worker takes every other file."""
+    items.sort(key=lambda item: item.path.name != "test_pipeline.py")  # stable: the rest keep their order
