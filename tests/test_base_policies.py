@@ -3,8 +3,12 @@ import pytest
 import torch
 
 from helpers import synthetic
-from uarrl.datasets import write_robomimic
-from uarrl.experiments.base_policies import BasePolicySpec, file_sha256, select_demos, train_base_policy
+from uarrl.datasets import load_kitchen, write_robomimic
+from uarrl.datasets.generate_kitchen import generate_kitchen
+from uarrl.envs.kitchen import normalized_score
+from uarrl.evaluation import rollouts
+from uarrl.experiments.base_policies import (BasePolicySpec, file_sha256, held_out_demos, load_training_data,
+                                             select_demos, train_base_policy)
 from uarrl.policies import Ensemble, GMMRNNPolicy, MLPPolicy, load_policy
 
 SMALL = {"gmm": {"hidden_size": 16, "num_layers": 1, "seq_len": 4}, "mlp": {"hidden_sizes": [16]},
@@ -71,7 +75,7 @@ def test_select_demos_is_a_seeded_renumbered_subset():
 @pytest.mark.parametrize("params, message", [
     ({"task": "lift", "kind": "gmm", "dataset": "mh", "steps": 10, "stepz": 3}, r"unknown settings \['stepz'\]"),
     ({"task": "lift", "kind": "vae", "dataset": "mh", "steps": 10}, "unknown kind 'vae'"),
-    ({"task": "lift", "kind": "gmm", "dataset": "xx", "steps": 10}, "dataset must be 'ph' or 'mh'"),
+    ({"task": "lift", "kind": "gmm", "dataset": "xx", "steps": 10}, "lift trains on dataset 'ph' or 'mh', got 'xx'"),
     ({"task": "lift", "kind": "gmm", "dataset": "mh", "steps": 0}, "steps must be an integer >= 1"),
     ({"task": "lift", "kind": "gmm", "dataset": "mh"}, "steps"),
     ({"task": "mars", "kind": "gmm", "dataset": "mh", "steps": 1}, "unknown task 'mars'"),
@@ -93,3 +97,42 @@ def test_gmm_spec_builds_the_robomimic_sizes_by_default():
     assert isinstance(policy, GMMRNNPolicy)
     assert (policy.hidden_size, policy.num_layers, policy.seq_len, policy.num_modes) == (400, 2, 10, 5)
     assert policy.obs_dim == 23
+
+
+@pytest.mark.parametrize("fields, message", [
+    ({"task": "kitchen-complete", "dataset": "mh"}, "kitchen-complete trains on dataset 'complete', got 'mh'"),
+    ({"task": "kitchen-mixed", "dataset": "partial"}, "kitchen-mixed trains on dataset 'mixed', got 'partial'"),
+    ({"task": "lift", "dataset": "complete"}, "lift trains on dataset 'ph' or 'mh', got 'complete'"),
+    ({"task": "kitchen-partial", "dataset": "partial", "filter_key": "train"}, "kitchen datasets have no filter keys"),
+    ({"task": "kitchen", "dataset": "complete"}, "unknown task 'kitchen'"),
+])
+def test_kitchen_specs_are_checked(fields, message):
+    with pytest.raises(ValueError, match=message):
+        BasePolicySpec(**{"kind": "diffusion", "steps": 1, **fields})
+
+
+def test_kitchen_spec_names_its_file_and_dims(tmp_path):
+    spec = BasePolicySpec(task="kitchen-partial", kind="diffusion", dataset="partial", steps=1, ensemble=2,
+                          policy_kwargs=SMALL["diffusion"])
+    assert spec.dataset_path(tmp_path) == tmp_path / "kitchen_partial.hdf5"
+    policy = spec.build()
+    assert isinstance(policy, Ensemble) and (policy.obs_dim, policy.act_dim) == (60, 9)
+
+
+def test_kitchen_diffusion_trains_on_its_d4rl_file_and_plays(tmp_path):
+    generate_kitchen("complete", 2, tmp_path / "kitchen_complete.hdf5", workers=1, progress=False)
+    spec = BasePolicySpec(task="kitchen-complete", kind="diffusion", dataset="complete", steps=5, num_demos=1,
+                          ensemble=2, batch_size=16, policy_kwargs={**SMALL["diffusion"], "denoising_steps": 4})
+    policy, losses = train_base_policy(spec, tmp_path, device="cpu", progress=False)
+    assert len(losses) == 5 and np.isfinite(losses).all()
+    assert policy.metadata["demos"] == 1 and policy.metadata["task"] == "kitchen-complete"
+    train = load_training_data(spec, tmp_path)
+    assert len(train["demo_names"]) == 1 and train["obs"].shape[1] == 60
+    assert policy.metadata["samples"] == len(train["obs"])
+    held_out = held_out_demos(spec, tmp_path)  # the episode it did not train on
+    full = load_kitchen(tmp_path / "kitchen_complete.hdf5", "kitchen-complete")
+    assert len(held_out) == 1 and len(held_out[0]) + len(train["obs"]) == len(full["obs"])
+    records = rollouts("kitchen-complete", policy, episodes=1, workers=1, progress=False)
+    score = normalized_score("kitchen-complete", [r["return"] for r in records])
+    assert records[0]["steps"] == 280 and not records[0]["success"]  # 5 BC steps solve nothing
+    assert score.tolist() == [records[0]["return"] / 4] and 0.0 <= score[0] <= 1.0

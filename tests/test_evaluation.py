@@ -5,7 +5,7 @@ import pytest
 
 from uarrl.algorithm import episode_seed, evaluate, play_episode
 from uarrl.envs import make
-from uarrl.evaluation import auroc, load_rollouts, rollouts, save_rollouts, success_interval
+from uarrl.evaluation import auroc, load_rollouts, mean_interval, rollouts, save_rollouts, success_interval
 
 
 def test_wilson_interval_hand_value_and_edges():
@@ -17,6 +17,20 @@ def test_wilson_interval_hand_value_and_edges():
     assert narrow[1] - narrow[0] < wide[1] - wide[0]
     with pytest.raises(ValueError, match="successes"):
         success_interval(6, 5)
+
+
+def test_mean_interval_brackets_the_mean_and_narrows_with_more_episodes():
+    scores = np.array([0.0, 0.25, 0.5, 0.75, 1.0] * 4)
+    low, high = mean_interval(scores)
+    assert low < scores.mean() < high and 0.0 <= low and high <= 1.0
+    assert mean_interval(scores) == (low, high)  # seeded
+    wide_low, wide_high = mean_interval(scores[:5])
+    assert high - low < wide_high - wide_low
+    assert mean_interval([0.5] * 10) == (0.5, 0.5)
+    with pytest.raises(ValueError, match="finite values"):
+        mean_interval([0.5, np.nan])
+    with pytest.raises(ValueError, match="finite values"):
+        mean_interval([])
 
 
 def test_auroc_matches_pairwise_counting_with_ties(rng):

@@ -4,7 +4,7 @@ import pytest
 from uarrl.demonstrators import KitchenDemonstrator
 from uarrl.envs import HORIZONS, make
 from uarrl.envs.kitchen import (ELEMENT_GOALS, ELEMENT_INDICES, OBS_DIM, TASK_ELEMENTS, completed, flat_obs,
-                                goal_vector)
+                                goal_vector, normalized_score)
 
 COMPLETE = TASK_ELEMENTS["complete"]
 
@@ -103,6 +103,12 @@ def test_mixed_rewards_its_own_targets(envs):
     set_done(env, "bottom burner")
     _, reward, _, _, info = env.step(np.zeros(9))
     assert reward == 1.0 and info["tasks_completed"] == ("bottom burner",)
+
+
+def test_normalized_score_is_the_share_of_the_four_targets():
+    np.testing.assert_allclose(normalized_score("kitchen-mixed", [0, 1, 3, 4]), [0.0, 0.25, 0.75, 1.0])
+    with pytest.raises(ValueError, match="unknown kitchen task 'kitchen'"):
+        normalized_score("kitchen", [1])
 
 
 def test_horizon_and_bad_input():

@@ -33,6 +33,19 @@ def test_steps_to_target_and_summary(tmp_path):
     assert (row["final_min"], row["final_max"]) == (0.9, 1.0)
 
 
+def test_summary_of_the_kitchen_score(tmp_path):
+    write_cell(tmp_path, "k", [[0.1, 0.2], [0.3, 0.4]])
+    frame = load_cells(tmp_path, ["k"])
+    with pytest.raises(ValueError, match="no 'score' column"):
+        summarize(frame, 0.95, y="score")
+    frame["score"] = [0.25, 1.0, 0.5, 0.75]
+    row = summarize(frame, 0.95, y="score").iloc[0]
+    assert (row["start_score"], row["final_score"], row["seeds_reaching_0.95"]) == (0.375, 0.875, 1)
+    assert "final_success" not in row
+    with pytest.raises(ValueError, match="measured by 'success_rate' or 'score'"):
+        steps_to_target(frame, 0.5, y="return_mean")
+
+
 def test_missing_cell_empty_csv_and_missing_columns_fail_clearly(tmp_path):
     with pytest.raises(FileNotFoundError, match=r"no run records for 'nope'.*runs@nope"):
         load_cells(tmp_path, ["nope"])

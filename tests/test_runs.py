@@ -6,6 +6,7 @@ import pytest
 
 from helpers import synthetic
 from uarrl.datasets import write_robomimic
+from uarrl.datasets.generate_kitchen import generate_kitchen
 from uarrl.experiments.base_policies import BasePolicySpec, train_base_policy
 from uarrl.experiments.layout import Layout
 from uarrl.experiments.runs import COLUMNS, RunSpec, calibrated_threshold, cell_specs, run_experiment, run_experiments
@@ -79,6 +80,42 @@ def test_cell_specs_from_params():
         cell_specs("can-gmm", "rpl", "default", settings)
     with pytest.raises(ValueError, match=r"missing \['sac'\]"):
         cell_specs("lift-gmm", "rpl", "default", {k: v for k, v in settings.items() if k != "sac"})
+
+
+def test_sac_by_base_overrides_the_shared_sac_settings():
+    kitchen = {"hidden_sizes": [256, 256, 256], "actor_lr": 1e-5, "critic_lr": 1e-3}
+    settings = {"seeds": [0], "total_steps": {"lift-gmm": 100, "kitchen-complete-diffusion": 900},
+                "eval_every": 50, "eval_episodes": 2, "decay_rate": {"lift-gmm": 40, "kitchen-complete-diffusion": 200},
+                "checkpoint_every": 10, "sac": {"batch_size": 8, "actor_lr": 1e-4},
+                "sac_by_base": {"kitchen-complete-diffusion": kitchen},
+                "conditions": {"default": {}, "slow-actor": {"sac": {"actor_lr": 3e-6}}}}
+    spec = cell_specs("kitchen-complete-diffusion", "ours-ensemble", "default", settings)[0]
+    assert spec.sac == {"batch_size": 8, **kitchen}  # the base's settings win over the shared ones
+    assert cell_specs("lift-gmm", "ours-distance", "default", settings)[0].sac == {"batch_size": 8, "actor_lr": 1e-4}
+    # a condition's sac settings win over the base's
+    assert cell_specs("kitchen-complete-diffusion", "rpl", "slow-actor", settings)[0].sac["actor_lr"] == 3e-6
+    assert cell_specs("lift-gmm", "rpl", "default", {**settings, "sac_by_base": None})[0].sac["actor_lr"] == 1e-4
+    settings["sac_by_base"] = {"kitchen-complete-diffusion": {"hidden": [256]}}
+    with pytest.raises(ValueError, match=r"unknown sac settings \['hidden'\]"):
+        cell_specs("kitchen-complete-diffusion", "rpl", "default", settings)
+
+
+def test_a_kitchen_run_records_the_normalized_reward(tmp_path):
+    layout = Layout("smoke", tmp_path)
+    for folder in (layout.data, layout.base_policies, layout.results):
+        folder.mkdir(parents=True)
+    generate_kitchen("complete", 1, layout.data / "kitchen_complete.hdf5", workers=1, progress=False)
+    spec = BasePolicySpec(task="kitchen-complete", kind="diffusion", dataset="complete", steps=3,
+                          policy_kwargs={"hidden_sizes": [8], "denoising_steps": 4})
+    policy, _ = train_base_policy(spec, layout.data, device="cpu", progress=False)
+    policy.save(layout.base_policies / "kitchen-complete-diffusion.pt", **policy.metadata)
+    run_spec = RunSpec(base="kitchen-complete-diffusion", method="rpl", total_steps=20, eval_every=20,
+                       eval_episodes=1, horizon=10, sac=SAC)
+    frame = run_experiment(run_spec, layout, device="cpu", progress=False)
+    on_disk = pd.read_csv(layout.runs / run_spec.cell / f"{run_spec.run_id}.csv")
+    assert on_disk["step"].tolist() == [0, 20] and set(on_disk["task"]) == {"kitchen-complete"}
+    np.testing.assert_allclose(on_disk["score"], on_disk["return_mean"] / 4)
+    assert on_disk["score"].between(0, 1).all() and "score" in frame
 
 
 def test_baseline_cells_from_params():

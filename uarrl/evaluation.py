@@ -89,6 +89,17 @@ def success_interval(successes: int, episodes: int, confidence: float = 0.95) ->
     return float(max(0.0, centre - half)), float(min(1.0, centre + half))
 
 
+def mean_interval(values, confidence: float = 0.95, resamples: int = 10_000, seed: int = 0) -> tuple[float, float]:
+    """Bootstrap percentile interval of the mean of ``values`` (e.g. per-episode kitchen scores,
+    which take a few values in [0, 1]); seeded, so the same values give the same interval."""
+    values = np.asarray(values, dtype=np.float64).ravel()
+    if len(values) == 0 or not np.isfinite(values).all():
+        raise ValueError(f"mean_interval needs finite values, got {len(values)} values")
+    means = values[np.random.default_rng(seed).integers(len(values), size=(resamples, len(values)))].mean(axis=1)
+    tail = (1 - confidence) / 2
+    return float(np.quantile(means, tail)), float(np.quantile(means, 1 - tail))
+
+
 def auroc(positive: np.ndarray, negative: np.ndarray) -> float:
     """P(score of a positive > score of a negative), ties counting half (the Mann-Whitney U / (n m)).
 

@@ -19,14 +19,15 @@ def learning_curves(ax, frame: pd.DataFrame, y: str = "success_rate", hue: str =
                  marker="o", markersize=4, ax=ax)
     ax.set_xlabel("environment steps")
     ax.set_ylabel(ylabel)
-    if y in ("success_rate", "base_action_fraction"):
+    if y in ("success_rate", "base_action_fraction", "score"):
         ax.set_ylim(-0.03, 1.03)
     if title:
         ax.set_title(title)
 
 
 def panel_figure(frame: pd.DataFrame, panels: dict[str, dict[str, str]], profile: str,
-                 legend_title: str | None = None, panel_width: float = 4.6):
+                 legend_title: str | None = None, panel_width: float = 4.6, y: str = "success_rate",
+                 ylabel: str = "success rate"):
     """One panel per ``{title: {curve label: cell}}`` of run records ``frame`` (with ``cell``).
 
     Curves are selected by cell, so one label (say "RPL") may name a different cell in each
@@ -37,7 +38,7 @@ def panel_figure(frame: pd.DataFrame, panels: dict[str, dict[str, str]], profile
     for ax, (title, curves) in zip(axes[0], panels.items()):
         label_of = {cell: label for label, cell in curves.items()}
         learning_curves(ax, frame[frame["cell"].isin(label_of)].assign(label=lambda f: f["cell"].map(label_of)),
-                        title=title, hue_order=list(curves))
+                        y=y, ylabel=ylabel, title=title, hue_order=list(curves))
         ax.legend(title=legend_title, fontsize=7)
     stamp(fig, profile, frame)
     fig.tight_layout(rect=(0, 0.04, 1, 1))

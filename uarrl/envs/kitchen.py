@@ -85,6 +85,14 @@ def completed(obs: np.ndarray, elements) -> np.ndarray:
     return np.stack(done, axis=-1)
 
 
+def normalized_score(task: str, returns) -> np.ndarray:
+    """D4RL's normalized reward of episode returns: the share of ``task``'s targets completed
+    (each pays 1 once, so a return is the number completed)."""
+    if task not in TASKS:
+        raise ValueError(f"unknown kitchen task {task!r}; available: {sorted(TASKS)}")
+    return np.asarray(returns, dtype=np.float64) / len(TASK_ELEMENTS[TASKS[task]])
+
+
 def flat_obs(observation: np.ndarray, goal: np.ndarray) -> np.ndarray:
     """``FrankaKitchen-v1``'s 59-dim ``observation`` (robot qpos 9, qvel 9, object qpos 21,
     qvel 20) and a goal vector -> D4RL's 60-dim observation."""

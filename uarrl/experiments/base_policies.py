@@ -6,6 +6,11 @@ The paper starts residual learning from imitation policies of moderate success (
 an optional robomimic filter key and a seeded subset of ``num_demos`` demonstrations, the
 number of behaviour-cloning steps and the network. ``params/02_base_policies.yaml`` holds the
 specs used for the results.
+
+Franka Kitchen policies (tasks ``kitchen-complete``, ``kitchen-partial``, ``kitchen-mixed``)
+train on D4RL's dataset of their own task (``dataset`` ``complete``, ``partial`` or ``mixed``:
+``data/kitchen_<dataset>.hdf5``, read with :func:`uarrl.datasets.load_kitchen`, either layout).
+The paper starts its Kitchen Complete curve at a diffusion policy of normalized reward 0.69.
 """
 
 from __future__ import annotations
@@ -18,18 +23,31 @@ from typing import Callable
 import numpy as np
 import torch
 
-from uarrl.datasets import load_robomimic
-from uarrl.envs.manipulation import TASKS, obs_dim
+from uarrl.datasets import load_kitchen, load_robomimic
+from uarrl.envs import kitchen
+from uarrl.envs.manipulation import TASKS as ROBOSUITE_TASKS
+from uarrl.envs.manipulation import obs_dim as robosuite_obs_dim
 from uarrl.policies import DiffusionPolicy, Ensemble, GMMRNNPolicy, MLPPolicy, train_bc
 from uarrl.policies.base import BasePolicy
 from uarrl.utils import from_params, resolve_device
 
 KINDS = {"gmm": GMMRNNPolicy, "diffusion": DiffusionPolicy, "mlp": MLPPolicy}
-ACT_DIM = 7
+ROBOSUITE_ACT_DIM = 7
+DATASETS = {**{task: ("ph", "mh") for task in ROBOSUITE_TASKS},  # task -> the datasets it trains on
+            **{task: (name,) for task, name in kitchen.TASKS.items()}}
 # The paper's base-policy success at the start of its curves (REFERENCE.md section 1); MLP Lift
 # is read off the critic ablation (about 0.7).
 PAPER_BASE_SUCCESS = {("lift", "gmm"): 0.80, ("can", "gmm"): 0.40, ("square", "gmm"): 0.55,
                       ("can", "diffusion"): 0.65, ("square", "diffusion"): 0.19, ("lift", "mlp"): 0.70}
+# Kitchen is reported as D4RL's normalized reward (completed sub-tasks / 4), not success
+PAPER_BASE_SCORE = {("kitchen-complete", "diffusion"): 0.69}
+
+
+def dims(task: str) -> tuple[int, int]:
+    """Observation and action dimensions of a task's base policies."""
+    if task in kitchen.TASKS:
+        return kitchen.OBS_DIM, kitchen.ACT_DIM
+    return robosuite_obs_dim(task), ROBOSUITE_ACT_DIM
 
 
 @dataclass
@@ -38,9 +56,9 @@ class BasePolicySpec:
 
     task: str
     kind: str  # gmm | diffusion | mlp
-    dataset: str  # ph | mh: data/<task>_<dataset>.hdf5
+    dataset: str  # ph | mh: data/<task>_<dataset>.hdf5; kitchen: its task's, data/kitchen_<dataset>.hdf5
     steps: int  # behaviour-cloning steps
-    filter_key: str | None = None  # a robomimic mask, e.g. "train", "worse"
+    filter_key: str | None = None  # a robomimic mask, e.g. "train", "worse" (kitchen files have none)
     num_demos: int | None = None  # a seeded random subset of that many demonstrations
     ensemble: int = 1  # > 1: that many independently seeded members (Eq. 4); member 0 acts
     batch_size: int | None = None  # None: the kind's own default
@@ -50,12 +68,15 @@ class BasePolicySpec:
     seed: int = 0
 
     def __post_init__(self):
-        if self.task not in TASKS:
-            raise ValueError(f"base policy spec: unknown task {self.task!r}; choose from {sorted(TASKS)}")
+        if self.task not in DATASETS:
+            raise ValueError(f"base policy spec: unknown task {self.task!r}; choose from {sorted(DATASETS)}")
         if self.kind not in KINDS:
             raise ValueError(f"base policy spec: unknown kind {self.kind!r}; choose from {sorted(KINDS)}")
-        if self.dataset not in ("ph", "mh"):
-            raise ValueError(f"base policy spec: dataset must be 'ph' or 'mh', got {self.dataset!r}")
+        if self.dataset not in DATASETS[self.task]:
+            raise ValueError(f"base policy spec: {self.task} trains on dataset "
+                             f"{' or '.join(map(repr, DATASETS[self.task]))}, got {self.dataset!r}")
+        if self.is_kitchen and self.filter_key is not None:
+            raise ValueError(f"base policy spec: kitchen datasets have no filter keys, got {self.filter_key!r}")
         for name in ("steps", "ensemble"):
             if not isinstance(getattr(self, name), int) or getattr(self, name) < 1:
                 raise ValueError(f"base policy spec: {name} must be an integer >= 1, got {getattr(self, name)!r}")
@@ -67,15 +88,19 @@ class BasePolicySpec:
         """A spec from a params-file entry; unknown or missing keys give one clear error."""
         return from_params(cls, params, f"base policy {name!r}")
 
+    @property
+    def is_kitchen(self) -> bool:
+        return self.task in kitchen.TASKS
+
     def dataset_path(self, data_dir: str | Path = "data") -> Path:
-        return Path(data_dir) / f"{self.task}_{self.dataset}.hdf5"
+        return Path(data_dir) / f"{'kitchen' if self.is_kitchen else self.task}_{self.dataset}.hdf5"
 
     def build(self) -> BasePolicy:
         """The untrained policy; member i initialised from seed ``seed + i``."""
         members = []
         for i in range(self.ensemble):
             torch.manual_seed(self.seed + i)
-            members.append(KINDS[self.kind](obs_dim(self.task), ACT_DIM, **self.policy_kwargs))
+            members.append(KINDS[self.kind](*dims(self.task), **self.policy_kwargs))
         return Ensemble(members) if self.ensemble > 1 else members[0]
 
 
@@ -109,9 +134,25 @@ def select_demos(data: dict[str, np.ndarray], num_demos: int | None, seed: int) 
     return out
 
 
+def load_dataset(spec: BasePolicySpec, data_dir: str | Path = "data", filter_key: str | None = None
+                 ) -> dict[str, np.ndarray]:
+    """Every demonstration of the spec's file (of ``filter_key``), with ``demo_names``
+    (a kitchen file's episodes are named ``episode_<i>``)."""
+    if spec.is_kitchen:
+        data = load_kitchen(spec.dataset_path(data_dir), spec.task)
+        return {**data, "demo_names": [f"episode_{i}" for i in np.unique(data["episode"])]}
+    return load_robomimic(spec.dataset_path(data_dir), spec.task, filter_key)
+
+
 def load_training_data(spec: BasePolicySpec, data_dir: str | Path = "data") -> dict[str, np.ndarray]:
-    data = load_robomimic(spec.dataset_path(data_dir), spec.task, spec.filter_key)
-    return select_demos(data, spec.num_demos, spec.seed)
+    return select_demos(load_dataset(spec, data_dir, spec.filter_key), spec.num_demos, spec.seed)
+
+
+def held_out_demos(spec: BasePolicySpec, data_dir: str | Path = "data") -> list[np.ndarray]:
+    """The states of each demonstration of the spec's file that the policy did not train on."""
+    seen = set(load_training_data(spec, data_dir)["demo_names"])
+    full = load_dataset(spec, data_dir)
+    return [full["obs"][full["episode"] == i] for i, name in enumerate(full["demo_names"]) if name not in seen]
 
 
 def train_base_policy(spec: BasePolicySpec, data_dir: str | Path = "data", device: str = "auto",

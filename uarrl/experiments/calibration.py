@@ -34,6 +34,8 @@ PAPER_U = {
     ("square", "diffusion", "distance"): (4.5e-5, 1_000_000),
     ("can", "diffusion", "ensemble"): (0.2, 500_000),
     ("square", "diffusion", "ensemble"): (0.4, 750_000),
+    ("kitchen-complete", "diffusion", "distance"): (2.5e-3, 200_000),
+    ("kitchen-complete", "diffusion", "ensemble"): (0.5, 200_000),
 }
 METRICS = ("distance", "distance-authors", "ensemble", "ensemble-std")
 

@@ -44,20 +44,31 @@ def load_cells(runs_dir: str | Path, cells: list[str]) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
-def steps_to_target(frame: pd.DataFrame, target: float) -> pd.DataFrame:
-    """Per run of ``frame`` (from :func:`load_cells`): the first evaluated step with success >= target (NaN if never), its wall minutes,
-    the final success and the budget."""
+def steps_to_target(frame: pd.DataFrame, target: float, y: str = "success_rate") -> pd.DataFrame:
+    """Per run of ``frame`` (from :func:`load_cells`): the first evaluated step with ``y`` >= target (NaN if never),
+    its wall minutes, the final ``y`` and the budget. ``y`` is a record column: ``success_rate``, or
+    ``score`` (Franka Kitchen's normalized reward); the final column is ``final_success`` or ``final_score``."""
+    final = f"final_{measure(y)}"
+    if y not in frame.columns:
+        raise ValueError(f"the run records have no {y!r} column (only Franka Kitchen runs record 'score')")
     rows = []
     for run_id, run in frame.sort_values("step").groupby("run_id", sort=True):
-        hit = run[run["success_rate"] >= target]
+        hit = run[run[y] >= target]
         rows.append({"cell": run["cell"].iloc[0],
                      "seed": int(run["seed"].iloc[0]),
                      "steps_to_target": int(hit["step"].iloc[0]) if len(hit) else np.nan,
                      "minutes_to_target": float(hit["wall_s"].iloc[0]) / 60 if len(hit) else np.nan,
-                     "final_success": float(run["success_rate"].iloc[-1]),
+                     final: float(run[y].iloc[-1]),
                      "budget_steps": int(run["step"].iloc[-1]),
                      "minutes": float(run["wall_s"].iloc[-1]) / 60})
     return pd.DataFrame(rows)
+
+
+def measure(y: str) -> str:
+    """The name a table gives a record column: ``success_rate`` -> ``success``, ``score`` -> ``score``."""
+    if y not in ("success_rate", "score"):
+        raise ValueError(f"runs are measured by 'success_rate' or 'score', got {y!r}")
+    return y.removesuffix("_rate")
 
 
 def cell_settings(runs_dir: str | Path, cell: str) -> dict:
@@ -68,18 +79,20 @@ def cell_settings(runs_dir: str | Path, cell: str) -> dict:
     return json.loads(paths[0].read_text())
 
 
-def summarize(frame: pd.DataFrame, target: float) -> pd.DataFrame:
-    """Per cell: seeds, budget, success at step 0 and at the end (mean, min, max over seeds),
-    how many seeds reached ``target`` and their mean steps to it."""
-    runs = steps_to_target(frame, target)
+def summarize(frame: pd.DataFrame, target: float, y: str = "success_rate") -> pd.DataFrame:
+    """Per cell: seeds, budget, ``y`` at step 0 and at the end (mean, min, max over seeds),
+    how many seeds reached ``target`` and their mean steps to it (see :func:`steps_to_target`)."""
+    name = measure(y)
+    runs = steps_to_target(frame, target, y)
     first = frame.sort_values("step").groupby("run_id").first()
     rows = []
     for cell, group in runs.groupby("cell", sort=False):
-        start = first[first["cell"] == cell]["success_rate"]
+        start = first[first["cell"] == cell][y]
         reached = group["steps_to_target"].dropna()
+        final = group[f"final_{name}"]
         rows.append({"cell": cell, "seeds": len(group), "budget_steps": int(group["budget_steps"].max()),
-                     "start_success": float(start.mean()), "final_success": float(group["final_success"].mean()),
-                     "final_min": float(group["final_success"].min()), "final_max": float(group["final_success"].max()),
+                     f"start_{name}": float(start.mean()), f"final_{name}": float(final.mean()),
+                     "final_min": float(final.min()), "final_max": float(final.max()),
                      f"seeds_reaching_{target:g}": len(reached),
                      "mean_steps_to_target": float(reached.mean()) if len(reached) else np.nan,
                      "minutes_per_run": float(group["minutes"].mean())})

@@ -5,7 +5,9 @@ builds its uncertainty metric on exactly that policy's training data, starts tau
 calibrated by notebook 03 (``results/<profile>/calibration.json``) unless the spec sets one, and
 runs Algorithm 1 (:func:`uarrl.algorithm.run`) with a checkpoint, so an interrupted run resumes.
 Its evaluation records become one tidy CSV with :data:`COLUMNS` first, in the folder of its
-*cell* (base, method, condition), one file per seed: ``results/<profile>/runs/<cell>/<run_id>.csv``.
+*cell* (base, method, condition), one file per seed: ``results/<profile>/runs/<cell>/<run_id>.csv``;
+a Franka Kitchen run's records also hold ``score``, D4RL's normalized reward (the mean return
+over the four sub-tasks), which its figures plot.
 
 Methods: ``ours`` (the gate of Eq. 5 with ``metric`` distance or ensemble) and the baselines
 of :mod:`uarrl.baselines`: ``rpl`` (residual RL with the combined-action critic and no gate:
@@ -33,6 +35,8 @@ from uarrl.baselines import dppo, ibrl_rpl, policy_decorator, rpl
 from uarrl.baselines.dppo import DPPOConfig
 from uarrl.baselines.ibrl import IBRL, IBRLConfig
 from uarrl.envs import make
+from uarrl.envs.kitchen import TASKS as KITCHEN_TASKS
+from uarrl.envs.kitchen import normalized_score
 from uarrl.experiments.base_policies import BasePolicySpec, file_sha256, load_training_data
 from uarrl.experiments.calibration import make_metric
 from uarrl.experiments.layout import Layout
@@ -137,7 +141,9 @@ def cell_specs(base: str, method: str, condition: str, settings: dict) -> list[R
     RunSpec fields, of ``seeds``, ``sac`` and ``ibrl`` (merged) or ``decay_scale`` (multiplies
     the decay rate). A baseline's own settings (:data:`METHOD_SETTINGS`) are needed only for it:
     ``policy_decorator`` maps ``alpha`` and ``H`` to a value per base policy, ``ibrl`` and
-    ``dppo`` hold IBRLConfig and DPPOConfig fields.
+    ``dppo`` hold IBRLConfig and DPPOConfig fields. An optional ``sac_by_base`` maps base
+    policy names to SACConfig overrides for their runs (the paper's Kitchen networks and
+    learning rates): ``sac``, then the base's, then the condition's.
     """
     missing = sorted(set(CELL_SETTINGS) - set(settings))
     method, metric = split_method(method)
@@ -151,7 +157,7 @@ def cell_specs(base: str, method: str, condition: str, settings: dict) -> list[R
     overrides = dict(conditions[condition] or {})
     seeds = overrides.pop("seeds", settings["seeds"])
     scale = overrides.pop("decay_scale", 1.0)
-    sac = {**settings["sac"], **overrides.pop("sac", {})}
+    sac = {**settings["sac"], **(settings.get("sac_by_base") or {}).get(base, {}), **overrides.pop("sac", {})}
     ibrl = {**settings.get("ibrl", {}), **overrides.pop("ibrl", {})}
     dppo_settings = {**settings.get("dppo", {}), **overrides.pop("dppo", {})}
 
@@ -247,6 +253,8 @@ def run_experiment(spec: RunSpec, layout: Layout, device: str = "auto", progress
     frame = pd.DataFrame(records).assign(task=task, base=base_spec.kind, method=spec.method, metric=spec.metric,
                                          seed=spec.seed, condition=spec.condition, base_policy=spec.base,
                                          run_id=spec.run_id)
+    if task in KITCHEN_TASKS:
+        frame["score"] = normalized_score(task, frame["return_mean"])
     frame = frame[COLUMNS + [c for c in frame.columns if c not in COLUMNS]]
     folder = layout.runs / spec.cell
     with atomic_path(folder / f"{spec.run_id}.csv") as tmp:
