@@ -54,14 +54,40 @@ stages:
         - results/${profile}/demonstrations_${item}.json:
             cache: false
 
+  kitchen_demonstrations:
+    cmd: python scripts/run_notebook.py notebooks/01_kitchen_demonstrations.py params/01_kitchen_demonstrations.yaml runs/${profile}/notebooks/01_kitchen_demonstrations.ipynb
+    deps:
+      - notebooks/01_kitchen_demonstrations.py
+      - scripts/run_notebook.py
+      - uarrl/demonstrators
+      - uarrl/datasets
+      - uarrl/envs/kitchen.py
+    params:
+      - params/profile.yaml:
+          - profile
+      - params/01_kitchen_demonstrations.yaml:
+    outs:
+      - data/${profile}/kitchen_complete.hdf5
+      - data/${profile}/kitchen_partial.hdf5
+      - data/${profile}/kitchen_mixed.hdf5
+      - runs/${profile}/notebooks/01_kitchen_demonstrations.ipynb
+      - figures/${profile}/demonstrations_kitchen.png:
+          cache: false
+    metrics:
+      - results/${profile}/demonstrations_kitchen.json:
+          cache: false
+
   base_policies:
-    foreach:  # policy -> its dataset (the spec in params/02_base_policies.yaml must name the same)
-      lift-gmm: {data: lift_mh}
-      can-gmm: {data: can_mh}
-      square-gmm: {data: square_ph}
-      lift-mlp: {data: lift_ph}
-      can-diffusion: {data: can_mh}
-      square-diffusion: {data: square_mh}
+    foreach:  # policy -> its dataset and env module (the spec in params/02_base_policies.yaml must name the same)
+      lift-gmm: {data: lift_mh, env: manipulation}
+      can-gmm: {data: can_mh, env: manipulation}
+      square-gmm: {data: square_ph, env: manipulation}
+      lift-mlp: {data: lift_ph, env: manipulation}
+      can-diffusion: {data: can_mh, env: manipulation}
+      square-diffusion: {data: square_mh, env: manipulation}
+      kitchen-complete-diffusion: {data: kitchen_complete, env: kitchen}
+      kitchen-partial-diffusion: {data: kitchen_partial, env: kitchen}
+      kitchen-mixed-diffusion: {data: kitchen_mixed, env: kitchen}
     do:
       cmd: python scripts/run_notebook.py notebooks/02_base_policies.py params/02_base_policies.yaml runs/${profile}/notebooks/02_base_policies_${key}.ipynb -p name ${key}
       deps:
@@ -71,7 +97,7 @@ stages:
         - uarrl/experiments/base_policies.py
         - uarrl/evaluation.py
         - uarrl/algorithm.py
-        - uarrl/envs/manipulation.py
+        - uarrl/envs/${item.env}.py
         - data/${profile}/${item.data}.hdf5
       params:
         - params/profile.yaml:
@@ -106,6 +132,9 @@ stages:
       - data/${profile}/can_mh.hdf5
       - data/${profile}/square_ph.hdf5
       - data/${profile}/square_mh.hdf5
+      - data/${profile}/kitchen_complete.hdf5
+      - data/${profile}/kitchen_partial.hdf5
+      - data/${profile}/kitchen_mixed.hdf5
     params:
       - params/profile.yaml:
           - profile
@@ -160,6 +189,13 @@ stages:
       lift-gmm_ours-distance_tau-constant: {base: lift-gmm, method: ours-distance, condition: tau-constant}
       lift-gmm_ours-distance_decay-fast: {base: lift-gmm, method: ours-distance, condition: decay-fast}
       lift-gmm_ours-distance_decay-slow: {base: lift-gmm, method: ours-distance, condition: decay-slow}
+      kitchen-complete-diffusion_ours-distance: {base: kitchen-complete-diffusion, method: ours-distance, condition: default}
+      kitchen-complete-diffusion_ours-ensemble: {base: kitchen-complete-diffusion, method: ours-ensemble, condition: default}
+      kitchen-complete-diffusion_rpl: {base: kitchen-complete-diffusion, method: rpl, condition: default}
+      kitchen-partial-diffusion_ours-distance: {base: kitchen-partial-diffusion, method: ours-distance, condition: default}
+      kitchen-partial-diffusion_ours-ensemble: {base: kitchen-partial-diffusion, method: ours-ensemble, condition: default}
+      kitchen-mixed-diffusion_ours-distance: {base: kitchen-mixed-diffusion, method: ours-distance, condition: default}
+      kitchen-mixed-diffusion_ours-ensemble: {base: kitchen-mixed-diffusion, method: ours-ensemble, condition: default}
     do:
       cmd: python scripts/run_notebook.py notebooks/04_residual_rl.py params/04_residual_rl.yaml runs/${profile}/notebooks/04_${key}.ipynb -p base ${item.base} -p method ${item.method} -p condition ${item.condition}
       deps:
@@ -290,4 +326,38 @@ stages:
       - figures/${profile}/diffusion_success.pdf:
           cache: false
       - results/${profile}/summary.csv:
+          cache: false
+
+  kitchen_figures:
+    cmd: python scripts/run_notebook.py notebooks/08_kitchen.py params/08_kitchen.yaml runs/${profile}/notebooks/08_kitchen.ipynb
+    deps:
+      - notebooks/08_kitchen.py
+      - scripts/run_notebook.py
+      - uarrl/plotting.py
+      - uarrl/experiments/results.py
+      - results/${profile}/base_policies/kitchen-complete-diffusion.json
+      - results/${profile}/base_policies/kitchen-partial-diffusion.json
+      - results/${profile}/base_policies/kitchen-mixed-diffusion.json
+      - results/${profile}/runs/kitchen-complete-diffusion_ours-distance
+      - results/${profile}/runs/kitchen-complete-diffusion_ours-ensemble
+      - results/${profile}/runs/kitchen-complete-diffusion_rpl
+      - results/${profile}/runs/kitchen-partial-diffusion_ours-distance
+      - results/${profile}/runs/kitchen-partial-diffusion_ours-ensemble
+      - results/${profile}/runs/kitchen-mixed-diffusion_ours-distance
+      - results/${profile}/runs/kitchen-mixed-diffusion_ours-ensemble
+    params:
+      - params/profile.yaml:
+          - profile
+      - params/08_kitchen.yaml:
+    outs:
+      - runs/${profile}/notebooks/08_kitchen.ipynb
+      - figures/${profile}/kitchen_complete.png:
+          cache: false
+      - figures/${profile}/kitchen_complete.pdf:
+          cache: false
+      - figures/${profile}/kitchen_ablation.png:
+          cache: false
+      - figures/${profile}/kitchen_ablation.pdf:
+          cache: false
+      - results/${profile}/kitchen_summary.csv:
           cache: false

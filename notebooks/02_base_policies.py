@@ -19,7 +19,8 @@
 #
 # The residual learner needs the room to improve that the paper had, so each policy is
 # trained until its success is close to the paper's starting point: GMM Lift-MH 0.80,
-# Can-MH 0.40, Square-PH 0.55; diffusion Can-MH 0.65, Square-MH 0.19; MLP Lift about 0.7.
+# Can-MH 0.40, Square-PH 0.55; diffusion Can-MH 0.65, Square-MH 0.19; MLP Lift about 0.7;
+# diffusion on Franka Kitchen Complete a normalized reward (completed sub-tasks / 4) of 0.69.
 # What sets a policy's strength (dataset, filter key, number of demonstrations, steps) is a
 # spec in `params/02_base_policies.yaml`; the values there were chosen with
 # `benchmarks/base_policy_sweep.py` on evaluation seed 0, and the success here is measured on
@@ -50,8 +51,10 @@ import numpy as np
 import pandas as pd
 import seaborn as sns
 
-from uarrl.evaluation import rollouts, save_rollouts, success_interval
-from uarrl.experiments.base_policies import PAPER_BASE_SUCCESS, BasePolicySpec, dataset_label, train_base_policy
+from uarrl.envs.kitchen import normalized_score
+from uarrl.evaluation import mean_interval, rollouts, save_rollouts, success_interval
+from uarrl.experiments.base_policies import (PAPER_BASE_SCORE, PAPER_BASE_SUCCESS, BasePolicySpec, dataset_label,
+                                             train_base_policy)
 from uarrl.experiments.layout import Layout
 from uarrl.io import atomic_path
 
@@ -64,8 +67,9 @@ if name not in policies:
     raise ValueError(f"no base policy named {name!r} in the params; choose from {sorted(policies)}")
 spec = BasePolicySpec.from_params(name, policies[name])
 paper = PAPER_BASE_SUCCESS.get((spec.task, spec.kind))
+paper_score = PAPER_BASE_SCORE.get((spec.task, spec.kind))
 print(f"{name}: {spec.kind} on {spec.task} {dataset_label(spec)}, {spec.steps} steps, ensemble of {spec.ensemble}; "
-      f"the paper's base success: {paper}")
+      f"the paper's base success: {paper}" + (f", normalized reward {paper_score}" if spec.is_kitchen else ""))
 
 # %% [markdown]
 # ## 1. Train
@@ -99,6 +103,8 @@ print(f"trained in {train_s:.0f} s on {policy.metadata['demos']} demonstrations 
 # ensemble acts with member 0, as the paper's authors executed member 0. GMM and diffusion
 # policies sample their actions: the residual learner sees exactly this stochastic behaviour.
 # The visited states are kept for the calibration of the uncertainty threshold (notebook 03).
+# On Franka Kitchen success means all four sub-tasks; the paper reports the normalized reward,
+# the mean share of sub-tasks completed, here with a bootstrap 95% interval.
 
 # %%
 start = time.perf_counter()
@@ -117,9 +123,15 @@ summary = {
     "curve": curve,
 }
 print(f"{name}: success {wins}/{eval_episodes} = {wins / eval_episodes:.2f}, 95% interval [{low:.2f}, {high:.2f}]")
+if spec.is_kitchen:
+    scores = normalized_score(spec.task, [r["return"] for r in records])
+    score_low, score_high = mean_interval(scores)
+    summary["row"].update(score=float(scores.mean()), score_low=round(score_low, 4), score_high=round(score_high, 4))
+    summary["paper_score"] = paper_score
+    print(f"{name}: normalized reward {scores.mean():.2f}, 95% interval [{score_low:.2f}, {score_high:.2f}]")
 
 # %% [markdown]
-# ## 3. Pictures: the loss curve, and success against the paper's starting point
+# ## 3. Pictures: the loss curve, and success (kitchen: also the normalized reward) against the paper's starting point
 
 # %%
 fig, axes = plt.subplots(1, 2, figsize=(12, 4), gridspec_kw={"width_ratios": [2, 1]})
@@ -131,15 +143,18 @@ if curve:
     twin.plot([c["step"] for c in curve], [c["success"] for c in curve], "o-", color="tab:green")
     twin.set(ylabel=f"success ({curve_episodes} episodes)", ylim=(0, 1.05))
     twin.grid(False)
-axes[1].bar([0], [wins / eval_episodes], color="tab:blue", width=0.5)
-axes[1].errorbar([0], [wins / eval_episodes], yerr=[[wins / eval_episodes - low], [high - wins / eval_episodes]],
-                 ecolor="black", capsize=6)
-if paper is not None:
-    axes[1].axhspan(paper - 0.15, paper + 0.15, color="grey", alpha=0.2, lw=0)
-    axes[1].axhline(paper, color="black", lw=2, label="paper")
-    axes[1].legend()
-axes[1].set(xlim=(-1, 1), xticks=[], ylim=(0, 1.05), ylabel="success rate",
-            title=f"{eval_episodes} episodes, 95% interval")
+bars = [("success", wins / eval_episodes, low, high, paper)]
+if spec.is_kitchen:
+    bars.append(("normalized reward", summary["row"]["score"], score_low, score_high, paper_score))
+for x, (label, value, lo, hi, reference) in enumerate(bars):
+    axes[1].bar([x], [value], color="tab:blue", width=0.5)
+    axes[1].errorbar([x], [value], yerr=[[value - lo], [hi - value]], ecolor="black", capsize=6)
+    if reference is not None:
+        axes[1].fill_between([x - 0.4, x + 0.4], reference - 0.15, reference + 0.15, color="grey", alpha=0.2, lw=0)
+        axes[1].plot([x - 0.4, x + 0.4], [reference] * 2, color="black", lw=2, label="paper")
+        axes[1].legend()
+axes[1].set(xlim=(-1, len(bars)), ylim=(0, 1.05), title=f"{eval_episodes} episodes, 95% interval")
+axes[1].set_xticks(range(len(bars)), [label for label, *_ in bars])
 fig.tight_layout()
 fig.savefig(figures / f"base_policy_{name}.png", dpi=110)
 

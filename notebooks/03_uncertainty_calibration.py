@@ -45,9 +45,8 @@ import numpy as np
 import pandas as pd
 import seaborn as sns
 
-from uarrl.datasets import load_robomimic
 from uarrl.evaluation import load_rollouts
-from uarrl.experiments.base_policies import BasePolicySpec, load_training_data
+from uarrl.experiments.base_policies import BasePolicySpec, held_out_demos, load_training_data
 from uarrl.experiments.layout import Layout
 from uarrl.experiments.calibration import (PAPER_U, along_episodes, make_metric, separation,
                                            threshold_from_rollouts)
@@ -63,37 +62,45 @@ for folder in (figures, results):
 # %% [markdown]
 # ## 1. Where the base policies start
 # Notebook 02 trained and evaluated each base policy; here are all of them against the paper's
-# starting points (black; grey band +-0.15), with 95% Wilson intervals.
+# starting points (black; grey band +-0.15), with 95% intervals: success (Wilson), and for
+# Franka Kitchen the normalized reward (bootstrap), which is what the paper reports there.
 
 # %%
 summaries = {n: json.loads((results / "base_policies" / f"{n}.json").read_text()) for n in table_policies}
 base_table = pd.DataFrame([s["row"] for s in summaries.values()], index=list(summaries))
 with atomic_path(results / "base_policies.csv") as tmp:
     base_table.to_csv(tmp, index=False)
-fig, ax = plt.subplots(figsize=(9, 4))
-x = np.arange(len(base_table))
-ax.bar(x, base_table["success"], color=sns.color_palette()[: len(x)])
-ax.errorbar(x, base_table["success"], fmt="none", ecolor="black", capsize=4,
-            yerr=[base_table["success"] - base_table["ci_low"], base_table["ci_high"] - base_table["success"]])
-for i, s in enumerate(summaries.values()):
-    if s["paper_success"] is not None:
-        ax.fill_between([i - 0.4, i + 0.4], s["paper_success"] - 0.15, s["paper_success"] + 0.15, color="grey",
-                        alpha=0.25, lw=0)
-        ax.plot([i - 0.4, i + 0.4], [s["paper_success"]] * 2, color="black", lw=2)
+kitchen = base_table["task"].str.startswith("kitchen")
+shown = pd.DataFrame({
+    "value": np.where(kitchen, base_table.get("score"), base_table["success"]).astype(float),
+    "low": np.where(kitchen, base_table.get("score_low"), base_table["ci_low"]).astype(float),
+    "high": np.where(kitchen, base_table.get("score_high"), base_table["ci_high"]).astype(float),
+    "paper": [s.get("paper_score") if k else s["paper_success"] for s, k in zip(summaries.values(), kitchen)],
+}, index=base_table.index)
+fig, ax = plt.subplots(figsize=(1.2 * len(shown) + 2, 4))
+x = np.arange(len(shown))
+ax.bar(x, shown["value"], color=sns.color_palette(n_colors=len(x)))
+ax.errorbar(x, shown["value"], fmt="none", ecolor="black", capsize=4,
+            yerr=[shown["value"] - shown["low"], shown["high"] - shown["value"]])
+for i, paper in enumerate(shown["paper"]):
+    if paper is not None and np.isfinite(paper):
+        ax.fill_between([i - 0.4, i + 0.4], paper - 0.15, paper + 0.15, color="grey", alpha=0.25, lw=0)
+        ax.plot([i - 0.4, i + 0.4], [paper] * 2, color="black", lw=2)
 ax.set_xticks(x, [f"{n}\n{d}" for n, d in zip(base_table.index, base_table["dataset"])], fontsize=8)
-ax.set(ylim=(0, 1.05), ylabel="success rate", title="base policies: success over "
+ax.set(ylim=(0, 1.05), ylabel="success rate (kitchen: normalized reward)", title="base policies over "
        f"{int(base_table['episodes'].iloc[0])} episodes (black: the paper's)")
 fig.tight_layout()
 fig.savefig(figures / "base_policies.png", dpi=110)
-base_table.assign(paper=[s["paper_success"] for s in summaries.values()],
-                  train_s=[s["train_s"] for s in summaries.values()])
+base_table.assign(paper=shown["paper"], train_s=[s["train_s"] for s in summaries.values()])
 
 # %% [markdown]
 # ## 2. U along the evaluation episodes, and on held-out demonstrations
 # Each base policy comes with the states its evaluation episodes visited. The distance metric
 # is built from exactly the demonstrations the policy was trained on; the demonstrations of the
 # same file that it did not see (the `valid` split) show what U looks like on good behaviour
-# the metric has not memorised.
+# the metric has not memorised (the kitchen policies train on every episode of their file, so
+# they have none). On Franka Kitchen an episode succeeds when all four sub-tasks are done; where
+# no evaluation episode did, U is the quantile over all visited states.
 
 # %%
 measured, rows = {}, []
@@ -102,9 +109,7 @@ for name in policies:
     spec = BasePolicySpec(**policy.metadata["spec"])
     train = load_training_data(spec, layout.data)
     records = load_rollouts(checkpoints / f"{name}_rollouts.npz")
-    full = load_robomimic(spec.dataset_path(layout.data), spec.task)
-    unseen = [i for i, demo in enumerate(full["demo_names"]) if demo not in set(train["demo_names"])]
-    held_out = [full["obs"][full["episode"] == i] for i in unseen]
+    held_out = held_out_demos(spec, layout.data)
     success = [r["success"] for r in records]
     metrics = ["distance", "distance-authors"] + (["ensemble", "ensemble-std"] if isinstance(policy, Ensemble) else [])
     for metric_name in metrics:

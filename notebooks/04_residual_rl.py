@@ -46,6 +46,7 @@ decay_rate = {"lift-gmm": 1600}  # Eq. 6, by base policy
 checkpoint_every = 10000
 horizon = None  # None: the task's own; the smoke profile shortens episodes
 sac = {}  # overrides of uarrl.agent.SACConfig
+sac_by_base = {}  # base policy -> its own SACConfig overrides (the paper's Kitchen networks)
 policy_decorator = {"alpha": {"lift-gmm": 0.1}, "H": {"lift-gmm": 400000}}  # by base policy
 ibrl = {}  # overrides of uarrl.baselines.ibrl.IBRLConfig
 dppo = {}  # overrides of uarrl.baselines.dppo.DPPOConfig
@@ -71,7 +72,7 @@ sns.set_theme(style="whitegrid")
 layout = Layout(profile, root)
 specs = cell_specs(base, method, condition, dict(
     seeds=seeds, total_steps=total_steps, eval_every=eval_every, eval_episodes=eval_episodes,
-    decay_rate=decay_rate, checkpoint_every=checkpoint_every, sac=sac, conditions=conditions,
+    decay_rate=decay_rate, checkpoint_every=checkpoint_every, sac=sac, sac_by_base=sac_by_base, conditions=conditions,
     policy_decorator=policy_decorator, ibrl=ibrl, dppo=dppo, horizon=horizon))
 cell = specs[0].cell
 settings = ["sac", "ibrl", "dppo"]  # method settings, shown as text
@@ -87,13 +88,17 @@ frame = run_experiments(specs, layout, workers=workers, device=device)
 
 # %% [markdown]
 # ## Learning curve
-# Success rate of the evaluation episodes (residual at its mean, same gate) and the share of
-# executed actions that were the base policy's alone, mean over seeds with a 95% band.
+# Success rate of the evaluation episodes (residual at its mean, same gate; Franka Kitchen:
+# the normalized reward, completed sub-tasks / 4) and the share of executed actions that were
+# the base policy's alone, mean over seeds with a 95% band.
 
 # %%
 frame = load_cells(layout.runs, [cell]).assign(label=cell)
 fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
-learning_curves(axes[0], frame, title=cell)
+if "score" in frame:
+    learning_curves(axes[0], frame, y="score", ylabel="normalized reward", title=cell)
+else:
+    learning_curves(axes[0], frame, title=cell)
 learning_curves(axes[1], frame, y="base_action_fraction", ylabel="base actions (evaluation)")
 axes[1].get_legend().remove()
 stamp(fig, profile, frame)
@@ -103,11 +108,11 @@ plt.show()
 
 # %% [markdown]
 # ## Steps to the target success
-# The first evaluation at or above `target_success` (NaN: not reached within the budget), with
-# the wall time it took on this machine.
+# The first evaluation at or above `target_success` (Franka Kitchen: of the normalized reward;
+# NaN: not reached within the budget), with the wall time it took on this machine.
 
 # %%
-table = steps_to_target(frame, target_success)
+table = steps_to_target(frame, target_success, "score" if "score" in frame else "success_rate")
 with atomic_path(layout.runs / cell / "summary.csv") as tmp:
     table.to_csv(tmp, index=False)
 table

@@ -10,6 +10,11 @@ policies:
   lift-mlp: {task: lift, kind: mlp, dataset: ph, filter_key: train, steps: 1500}
   can-diffusion: {task: can, kind: diffusion, dataset: mh, filter_key: train, steps: 7500, ensemble: 5}
   square-diffusion: {task: square, kind: diffusion, dataset: mh, filter_key: train, steps: 5000, ensemble: 5}
+  # Franka Kitchen: diffusion ensembles on the D4RL-like datasets of notebook 01_kitchen (steps not yet swept
+  # against the paper's 0.69 normalized reward on Kitchen Complete)
+  kitchen-complete-diffusion: {task: kitchen-complete, kind: diffusion, dataset: complete, steps: 10000, ensemble: 5}
+  kitchen-partial-diffusion: {task: kitchen-partial, kind: diffusion, dataset: partial, steps: 10000, ensemble: 5}
+  kitchen-mixed-diffusion: {task: kitchen-mixed, kind: diffusion, dataset: mixed, steps: 10000, ensemble: 5}
 eval_episodes: 50
 eval_seed: 1
 curve_points: 4
@@ -25,6 +30,9 @@ profiles:
       lift-mlp: {steps: 1000}
       can-diffusion: {steps: 2000, ensemble: 3}
       square-diffusion: {steps: 2000, ensemble: 3}
+      kitchen-complete-diffusion: {steps: 1000, ensemble: 3}
+      kitchen-partial-diffusion: {steps: 1000, ensemble: 3}
+      kitchen-mixed-diffusion: {steps: 1000, ensemble: 3}
     eval_episodes: 20
     curve_points: 0  # no success-during-training curve: the final evaluation is what the runs use
   smoke:
@@ -35,6 +43,9 @@ profiles:
       lift-mlp: {steps: 4, policy_kwargs: {hidden_sizes: [8]}}
       can-diffusion: {steps: 4, ensemble: 2, policy_kwargs: {hidden_sizes: [8]}}
       square-diffusion: {steps: 4, ensemble: 2, policy_kwargs: {hidden_sizes: [8]}}
+      kitchen-complete-diffusion: {steps: 4, ensemble: 2, policy_kwargs: {hidden_sizes: [8]}}
+      kitchen-partial-diffusion: {steps: 4, ensemble: 2, policy_kwargs: {hidden_sizes: [8]}}
+      kitchen-mixed-diffusion: {steps: 4, ensemble: 2, policy_kwargs: {hidden_sizes: [8]}}
     eval_episodes: 2
     curve_points: 0
     workers: 1

@@ -1,16 +1,23 @@
 # Parameters of notebooks/04_residual_rl.py; the cell (base, method, condition) comes from the
 # DVC foreach. Top-level values are the paper's budgets (REFERENCE.md §1: Lift 5e5, Can 1.1e6,
-# Square 1.75e6 env steps; 5 seeds; evaluation every 50k steps over 20 episodes) and its decay
-# rates (Table 3); `profiles` scales them down. U is always the calibrated one (notebook 03).
+# Square 1.75e6, Kitchen 9e5 env steps; 5 seeds; evaluation every 50k steps over 20 episodes) and
+# its decay rates (Table 3; it gives none for Kitchen partial and mixed, which take Kitchen
+# Complete's); `profiles` scales them down. U is always the calibrated one (notebook 03).
 seeds: [0, 1, 2, 3, 4]
 total_steps: {lift-gmm: 500000, can-gmm: 1100000, square-gmm: 1750000, lift-mlp: 500000, can-diffusion: 1000000,
-              square-diffusion: 2400000}
+              square-diffusion: 2400000, kitchen-complete-diffusion: 900000, kitchen-partial-diffusion: 900000,
+              kitchen-mixed-diffusion: 900000}
 eval_every: 50000
 eval_episodes: 20
 decay_rate: {lift-gmm: 200000, can-gmm: 75000, square-gmm: 150000, lift-mlp: 200000,
-             can-diffusion: {distance: 400000, ensemble: 500000}, square-diffusion: {distance: 1000000, ensemble: 750000}}
+             can-diffusion: {distance: 400000, ensemble: 500000}, square-diffusion: {distance: 1000000, ensemble: 750000},
+             kitchen-complete-diffusion: 200000, kitchen-partial-diffusion: 200000, kitchen-mixed-diffusion: 200000}
 checkpoint_every: 10000
 sac: {}  # uarrl.agent.SACConfig defaults: the paper's Appendix C (also Policy Decorator's and RPL's learner)
+sac_by_base:  # the paper's Kitchen networks and learning rates (Appendix C, Table "Hyperparameters")
+  kitchen-complete-diffusion: &kitchen_sac {hidden_sizes: [256, 256, 256], actor_lr: 1.0e-5, critic_lr: 1.0e-3}
+  kitchen-partial-diffusion: *kitchen_sac
+  kitchen-mixed-diffusion: *kitchen_sac
 policy_decorator:  # residual bound alpha and horizon H of progressive exploration, from the paper's Appendix D grid
   alpha: {lift-gmm: 0.1, can-gmm: 0.1, square-gmm: 0.05, lift-mlp: 0.1, can-diffusion: 0.2, square-diffusion: 0.05}
   H: {lift-gmm: 400000, can-gmm: 600000, square-gmm: 750000, lift-mlp: 400000, can-diffusion: 400000,
@@ -45,19 +52,24 @@ profiles:
   quick:  # the paper's settings for its first 2000 steps, 2 seeds: a pipeline check, not the paper's curves
     seeds: [0, 1]
     total_steps: {lift-gmm: 2000, can-gmm: 2000, square-gmm: 2000, lift-mlp: 2000, can-diffusion: 2000,
-                  square-diffusion: 2000}
+                  square-diffusion: 2000, kitchen-complete-diffusion: 1500, kitchen-partial-diffusion: 1500,
+                  kitchen-mixed-diffusion: 1500}  # kitchen: 7 more cells in the hour
     eval_every: 2000  # evaluated at the start and the end only: 34 cells must fit the hour
     eval_episodes: 4  # 8 episodes per point over the 2 seeds
     ibrl: {hidden_sizes: [256, 256]}  # 1024-wide ensembles are GPU-sized
     dppo: {n_steps: 500}  # four PPO updates in 2000 steps
   smoke:
     seeds: [0, 1]
-    total_steps: {lift-gmm: 40, can-gmm: 40, square-gmm: 40, lift-mlp: 40, can-diffusion: 40, square-diffusion: 40}
+    total_steps: {lift-gmm: 40, can-gmm: 40, square-gmm: 40, lift-mlp: 40, can-diffusion: 40, square-diffusion: 40,
+                  kitchen-complete-diffusion: 40, kitchen-partial-diffusion: 40, kitchen-mixed-diffusion: 40}
     eval_every: 20
     eval_episodes: 1
     decay_rate: {lift-gmm: 20, can-gmm: 20, square-gmm: 20, lift-mlp: 20, can-diffusion: {distance: 20, ensemble: 20},
-                 square-diffusion: {distance: 20, ensemble: 20}}
+                 square-diffusion: {distance: 20, ensemble: 20}, kitchen-complete-diffusion: 20,
+                 kitchen-partial-diffusion: 20, kitchen-mixed-diffusion: 20}
     sac: {learning_starts: 10, batch_size: 8, hidden_sizes: [16, 16]}
+    sac_by_base: {kitchen-complete-diffusion: {hidden_sizes: [16, 16]}, kitchen-partial-diffusion: {hidden_sizes: [16, 16]},
+                  kitchen-mixed-diffusion: {hidden_sizes: [16, 16]}}
     policy_decorator: {H: {lift-gmm: 40, can-gmm: 40, square-gmm: 40, lift-mlp: 40, can-diffusion: 40,
                            square-diffusion: 40}}
     ibrl: {learning_starts: 10, batch_size: 8, hidden_sizes: [16, 16]}
