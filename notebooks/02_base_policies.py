@@ -131,7 +131,8 @@ if spec.is_kitchen:
     print(f"{name}: normalized reward {scores.mean():.2f}, 95% interval [{score_low:.2f}, {score_high:.2f}]")
 
 # %% [markdown]
-# ## 3. Pictures: the loss curve, and success (kitchen: also the normalized reward) against the paper's starting point
+# ## 3. Pictures: the loss curve, and success (kitchen: also the normalized reward) against the
+# paper's starting point
 
 # %%
 fig, axes = plt.subplots(1, 2, figsize=(12, 4), gridspec_kw={"width_ratios": [2, 1]})

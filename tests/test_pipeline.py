@@ -1,4 +1,4 @@
-"""The whole pipeline, demonstrations -> figures, under `dvc repro` with the smoke profile.
+"""The whole pipeline, demonstrations -> figures (Franka Kitchen's too), under `dvc repro` with the smoke profile.
 
 A copy of the project (as a fresh clone has it: no data, runs, results or figures) runs every
 stage that the figures need; then the figure notebook must refuse broken run records.
@@ -38,20 +38,28 @@ def project(tmp_path_factory):
     profile = dest / "params" / "profile.yaml"
     profile.write_text(profile.read_text().replace("profile: quick", "profile: smoke"))
     sh("git", "init", "-q", cwd=dest)
-    sh("dvc", "repro", "figures", "critic_ablation", "threshold_ablations", cwd=dest)
+    sh("dvc", "repro", "figures", "critic_ablation", "threshold_ablations", "kitchen_figures", cwd=dest)
     return dest
 
 
 def test_smoke_pipeline_trains_and_calibrates_every_base_policy(project):
     results = project / "results" / "smoke"
     table = pd.read_csv(results / "base_policies.csv")
-    assert sorted(table["policy"]) == sorted(["gmm", "gmm", "gmm", "mlp", "diffusion", "diffusion"])
+    assert sorted(table["policy"]) == sorted(["gmm", "gmm", "gmm", "mlp"] + ["diffusion"] * 5)
     assert (table["episodes"] == 2).all()
+    kitchen = table[table["task"].str.startswith("kitchen")]
+    assert sorted(kitchen["dataset"]) == ["complete", "mixed", "partial"]
+    assert (kitchen["score_low"] <= kitchen["score"]).all() and (kitchen["score"] <= kitchen["score_high"]).all()
+    assert kitchen["score"].between(0, 1).all() and table.loc[~table.index.isin(kitchen.index), "score"].isna().all()
     calibration = json.loads((results / "calibration.json").read_text())["U"]
-    assert sorted(calibration) == ["can-diffusion", "can-gmm", "lift-gmm", "square-diffusion", "square-gmm"]
-    assert sorted(calibration["can-diffusion"]) == ["distance", "distance-authors", "ensemble", "ensemble-std"]
+    assert sorted(calibration) == ["can-diffusion", "can-gmm", "kitchen-complete-diffusion", "kitchen-mixed-diffusion",
+                                   "kitchen-partial-diffusion", "lift-gmm", "square-diffusion", "square-gmm"]
+    for name in ("can-diffusion", "kitchen-mixed-diffusion"):
+        assert sorted(calibration[name]) == ["distance", "distance-authors", "ensemble", "ensemble-std"]
     assert all(u > 0 for metrics in calibration.values() for u in metrics.values())
     assert (project / "data" / "smoke" / "square_mh.hdf5").is_file()
+    for kind in ("complete", "partial", "mixed"):
+        assert (project / "data" / "smoke" / f"kitchen_{kind}.hdf5").is_file()
 
 
 def test_smoke_pipeline_draws_every_figure(project):
@@ -75,6 +83,25 @@ def test_smoke_pipeline_draws_every_figure(project):
     assert decorator["learner_success_rate"].between(0, 1).all()  # its own evaluation protocol too
     status = sh("dvc", "status", "figures", cwd=project).stdout
     assert "up to date" in status
+
+
+def test_smoke_pipeline_runs_and_draws_franka_kitchen(project):
+    figures = project / "figures" / "smoke"
+    for name in ("kitchen_complete", "kitchen_ablation"):
+        assert (figures / f"{name}.png").stat().st_size > 0 and (figures / f"{name}.pdf").stat().st_size > 0
+    summary = pd.read_csv(project / "results" / "smoke" / "kitchen_summary.csv")
+    assert sorted(summary["cell"]) == sorted(
+        [f"kitchen-complete-diffusion_{m}" for m in ("ours-distance", "ours-ensemble", "rpl")]
+        + [f"kitchen-{d}-diffusion_ours-{m}" for d in ("partial", "mixed") for m in ("distance", "ensemble")])
+    assert (summary["seeds"] == 2).all() and (summary["budget_steps"] == 40).all()
+    assert summary["final_score"].between(0, 1).all()
+    cell = project / "results" / "smoke" / "runs" / "kitchen-mixed-diffusion_ours-ensemble"
+    records = pd.read_csv(cell / "kitchen-mixed-diffusion_ours-ensemble_s0.csv")
+    assert set(records["task"]) == {"kitchen-mixed"} and set(records["metric"]) == {"ensemble"}
+    assert (records["score"] == records["return_mean"] / 4).all()
+    sac = json.loads((cell / "kitchen-mixed-diffusion_ours-ensemble_s0.json").read_text())["sac"]
+    assert (sac["actor_lr"], sac["critic_lr"]) == (1e-5, 1e-3)  # the paper's Kitchen learning rates
+    assert "up to date" in sh("dvc", "status", "kitchen_figures", cwd=project).stdout
 
 
 @pytest.mark.parametrize("damage, message", [
