@@ -52,8 +52,8 @@ profiles:
   quick:  # the paper's settings for its first 2000 steps, 2 seeds: a pipeline check, not the paper's curves
     seeds: [0, 1]
     total_steps: {lift-gmm: 2000, can-gmm: 2000, square-gmm: 2000, lift-mlp: 2000, can-diffusion: 2000,
-                  square-diffusion: 2000, kitchen-complete-diffusion: 1500, kitchen-partial-diffusion: 1500,
-                  kitchen-mixed-diffusion: 1500}  # kitchen: 7 more cells in the hour
+                  square-diffusion: 2000, kitchen-complete-diffusion: 1000, kitchen-partial-diffusion: 1000,
+                  kitchen-mixed-diffusion: 1000}  # kitchen: 7 more cells in the hour, so no SAC update yet
     eval_every: 2000  # evaluated at the start and the end only: 34 cells must fit the hour
     eval_episodes: 4  # 8 episodes per point over the 2 seeds
     ibrl: {hidden_sizes: [256, 256]}  # 1024-wide ensembles are GPU-sized

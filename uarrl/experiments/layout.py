@@ -4,6 +4,7 @@ Every pipeline stage reads and writes under its profile's folders, so the ``quic
 ``paper`` and ``smoke`` profiles never overwrite each other's datasets, policies or results::
 
     data/<profile>/<task>_<ph|mh>.hdf5            demonstrations (notebook 01)
+    data/<profile>/kitchen_<complete|partial|mixed>.hdf5   Franka Kitchen datasets (01_kitchen)
     runs/<profile>/base_policies/<name>.pt        base policies (notebook 02)
     runs/<profile>/rl/<run_id>.pt                 residual-RL checkpoints (notebook 04)
     runs/<profile>/notebooks/*.ipynb              executed notebooks
