@@ -73,13 +73,14 @@ pd.DataFrame(summaries).T[["episodes", "steps", "success_rate", "mean_score", "m
 
 # %%
 loaded = {kind: load_kitchen(data / f"kitchen_{kind}.hdf5", f"kitchen-{kind}") for kind in KINDS}
-returns = pd.concat([pd.DataFrame({"dataset": kind, "return": np.bincount(d["episode"], weights=d["rewards"])})
+returns = pd.concat([pd.DataFrame({"dataset": kind,
+                                   "return": np.bincount(d["episode"], weights=d["rewards"]).astype(int)})
                      for kind, d in loaded.items()])
 fig, axes = plt.subplots(1, 2, figsize=(12, 3.8))
 rates = pd.DataFrame({kind: s["sub_task_rate"] for kind, s in summaries.items()})
-rates.plot.bar(ax=axes[0], rot=0)
+rates.plot.bar(ax=axes[0], rot=15)
 axes[0].set(title="share of episodes doing each scripted sub-task", ylabel="share of episodes", ylim=(0, 1.05))
-sns.countplot(data=returns, x="return", hue="dataset", ax=axes[1])
+sns.countplot(data=returns, x="return", hue="dataset", hue_order=list(KINDS), order=range(5), ax=axes[1])
 axes[1].set(title="targets completed per episode (0-4)", xlabel="episode return")
 fig.suptitle(", ".join(f"{kind}: {s['episodes']} episodes, {s['steps']} steps" for kind, s in summaries.items()))
 fig.tight_layout()

@@ -77,7 +77,7 @@ shown = pd.DataFrame({
     "high": np.where(kitchen, base_table.get("score_high"), base_table["ci_high"]).astype(float),
     "paper": [s.get("paper_score") if k else s["paper_success"] for s, k in zip(summaries.values(), kitchen)],
 }, index=base_table.index)
-fig, ax = plt.subplots(figsize=(1.2 * len(shown) + 2, 4))
+fig, ax = plt.subplots(figsize=(1.6 * len(shown) + 2, 4))
 x = np.arange(len(shown))
 ax.bar(x, shown["value"], color=sns.color_palette(n_colors=len(x)))
 ax.errorbar(x, shown["value"], fmt="none", ecolor="black", capsize=4,
