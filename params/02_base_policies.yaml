@@ -30,9 +30,11 @@ profiles:
       lift-mlp: {steps: 1000}
       can-diffusion: {steps: 2000, ensemble: 3}
       square-diffusion: {steps: 2000, ensemble: 3}
-      kitchen-complete-diffusion: {steps: 1000, ensemble: 3}
-      kitchen-partial-diffusion: {steps: 1000, ensemble: 3}
-      kitchen-mixed-diffusion: {steps: 1000, ensemble: 3}
+      # kitchen: every env step samples 20 denoising passes per member (ensemble variance: all of them),
+      # so the quick kitchen policies are narrower and pairs: 12 kitchen stages must fit the hour
+      kitchen-complete-diffusion: {steps: 1000, ensemble: 2, policy_kwargs: {hidden_sizes: [256, 256, 256]}}
+      kitchen-partial-diffusion: {steps: 1000, ensemble: 2, policy_kwargs: {hidden_sizes: [256, 256, 256]}}
+      kitchen-mixed-diffusion: {steps: 1000, ensemble: 2, policy_kwargs: {hidden_sizes: [256, 256, 256]}}
     eval_episodes: 20
     curve_points: 0  # no success-during-training curve: the final evaluation is what the runs use
   smoke:
