@@ -35,7 +35,7 @@ profiles:
       kitchen-complete-diffusion: {steps: 1000, ensemble: 2, policy_kwargs: {hidden_sizes: [256, 256, 256]}}
       kitchen-partial-diffusion: {steps: 1000, ensemble: 2, policy_kwargs: {hidden_sizes: [256, 256, 256]}}
       kitchen-mixed-diffusion: {steps: 1000, ensemble: 2, policy_kwargs: {hidden_sizes: [256, 256, 256]}}
-    eval_episodes: 20
+    eval_episodes: 10  # the quick table is a pipeline check: its intervals are wide
     curve_points: 0  # no success-during-training curve: the final evaluation is what the runs use
   smoke:
     policies:

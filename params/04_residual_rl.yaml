@@ -49,15 +49,16 @@ horizon: null  # the task's own horizon (robomimic's)
 workers: 2
 device: auto
 profiles:
-  quick:  # the paper's settings for its first 2000 steps, 2 seeds: a pipeline check, not the paper's curves
+  quick:  # the paper's settings for 1000 steps, updates from step 250, 2 seeds: a pipeline check, not the paper's curves
     seeds: [0, 1]
-    total_steps: {lift-gmm: 2000, can-gmm: 2000, square-gmm: 2000, lift-mlp: 2000, can-diffusion: 2000,
-                  square-diffusion: 2000, kitchen-complete-diffusion: 1000, kitchen-partial-diffusion: 1000,
-                  kitchen-mixed-diffusion: 1000}  # kitchen: 7 more cells in the hour, so no SAC update yet
-    eval_every: 2000  # evaluated at the start and the end only: 34 cells must fit the hour
+    total_steps: {lift-gmm: 1000, can-gmm: 1000, square-gmm: 1000, lift-mlp: 1000, can-diffusion: 1000,
+                  square-diffusion: 1000, kitchen-complete-diffusion: 1000, kitchen-partial-diffusion: 1000,
+                  kitchen-mixed-diffusion: 1000}  # 41 cells must fit the hour: evaluations are most of a cell
+    eval_every: 1000  # evaluated at the start and the end only
     eval_episodes: 4  # 8 episodes per point over the 2 seeds
-    ibrl: {hidden_sizes: [256, 256]}  # 1024-wide ensembles are GPU-sized
-    dppo: {n_steps: 500}  # four PPO updates in 2000 steps
+    sac: {learning_starts: 250}
+    ibrl: {hidden_sizes: [256, 256], learning_starts: 250}  # 1024-wide ensembles are GPU-sized
+    dppo: {n_steps: 500}  # two PPO updates in 1000 steps
   smoke:
     seeds: [0, 1]
     total_steps: {lift-gmm: 40, can-gmm: 40, square-gmm: 40, lift-mlp: 40, can-diffusion: 40, square-diffusion: 40,
