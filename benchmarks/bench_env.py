@@ -23,7 +23,7 @@ def single(task: str, steps: int) -> float:
     rng = np.random.default_rng(0)
     start = time.perf_counter()
     for _ in range(steps):
-        _, _, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 7))
+        _, _, terminated, truncated, _ = env.step(rng.uniform(-1, 1, env.action_space.shape))
         if terminated or truncated:
             env.reset()
     rate = steps / (time.perf_counter() - start)
@@ -37,7 +37,7 @@ def vector(task: str, workers: int, steps: int) -> float:
     rng = np.random.default_rng(0)
     start = time.perf_counter()
     for _ in range(steps // workers):
-        venv.step(rng.uniform(-1, 1, (workers, 7)))
+        venv.step(rng.uniform(-1, 1, (workers, *venv.single_action_space.shape)))
     rate = (steps // workers) * workers / (time.perf_counter() - start)
     venv.close()
     return rate

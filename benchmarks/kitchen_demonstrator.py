@@ -32,6 +32,8 @@ from uarrl.envs import make
 from uarrl.envs.kitchen import HORIZON, TASK_ELEMENTS, completed
 from uarrl.io import atomic_path
 
+from bench_env import single  # benchmarks/ is on the path when a script here runs
+
 
 def done_steps(episode, elements) -> dict[str, int | None]:
     """For each element, the first step after which it was complete (None: never)."""
@@ -95,20 +97,6 @@ def plans(kind: str, episodes: int, seed: int) -> dict:
     return out
 
 
-def steps_per_s(steps: int = 2000) -> float:
-    env = make("kitchen-complete")
-    env.reset(seed=0)
-    rng = np.random.default_rng(0)
-    start = time.perf_counter()
-    for _ in range(steps):
-        _, _, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 9))
-        if terminated or truncated:
-            env.reset()
-    rate = steps / (time.perf_counter() - start)
-    env.close()
-    return rate
-
-
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--episodes", type=int, default=50)
@@ -117,7 +105,7 @@ def main():
     args = p.parse_args()
     start = time.perf_counter()
     result = {"episodes": args.episodes, "seed": args.seed, "horizon": HORIZON,
-              "steps_per_s": round(steps_per_s(), 1)}
+              "steps_per_s": round(single("kitchen-complete", 2000), 1)}
     print(f"env steps/s (random actions, one process): {result['steps_per_s']}", flush=True)
     result["alone"] = alone(args.episodes, args.seed)
     result["complete"] = complete(args.episodes, args.seed)

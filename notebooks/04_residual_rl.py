@@ -94,11 +94,9 @@ frame = run_experiments(specs, layout, workers=workers, device=device)
 
 # %%
 frame = load_cells(layout.runs, [cell]).assign(label=cell)
+y, ylabel = ("score", "normalized reward") if "score" in frame else ("success_rate", "success rate")
 fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
-if "score" in frame:
-    learning_curves(axes[0], frame, y="score", ylabel="normalized reward", title=cell)
-else:
-    learning_curves(axes[0], frame, title=cell)
+learning_curves(axes[0], frame, y=y, ylabel=ylabel, title=cell)
 learning_curves(axes[1], frame, y="base_action_fraction", ylabel="base actions (evaluation)")
 axes[1].get_legend().remove()
 stamp(fig, profile, frame)
@@ -112,7 +110,7 @@ plt.show()
 # NaN: not reached within the budget), with the wall time it took on this machine.
 
 # %%
-table = steps_to_target(frame, target_success, "score" if "score" in frame else "success_rate")
+table = steps_to_target(frame, target_success, y)
 with atomic_path(layout.runs / cell / "summary.csv") as tmp:
     table.to_csv(tmp, index=False)
 table
