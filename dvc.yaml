@@ -119,19 +119,81 @@ stages:
         - results/${profile}/base_policies/${key}.json:
             cache: false
 
-  calibration:
-    cmd: python scripts/run_notebook.py notebooks/03_uncertainty_calibration.py params/03_uncertainty_calibration.yaml runs/${profile}/notebooks/03_uncertainty_calibration.ipynb
+  # notebook 03 once per family of tasks (params/03_uncertainty_calibration.yaml lists its base
+  # policies), so Franka Kitchen's runs do not wait for robosuite's base policies
+  calibration_robosuite:
+    cmd: python scripts/run_notebook.py notebooks/03_uncertainty_calibration.py params/03_uncertainty_calibration.yaml runs/${profile}/notebooks/03_uncertainty_calibration_robosuite.ipynb -p family robosuite
     deps:
       - notebooks/03_uncertainty_calibration.py
       - scripts/run_notebook.py
       - uarrl/experiments/calibration.py
       - uarrl/uncertainty.py
-      - runs/${profile}/base_policies
-      - results/${profile}/base_policies
+      - runs/${profile}/base_policies/lift-gmm.pt
+      - runs/${profile}/base_policies/lift-gmm_rollouts.npz
+      - results/${profile}/base_policies/lift-gmm.json
+      - runs/${profile}/base_policies/can-gmm.pt
+      - runs/${profile}/base_policies/can-gmm_rollouts.npz
+      - results/${profile}/base_policies/can-gmm.json
+      - runs/${profile}/base_policies/square-gmm.pt
+      - runs/${profile}/base_policies/square-gmm_rollouts.npz
+      - results/${profile}/base_policies/square-gmm.json
+      - runs/${profile}/base_policies/lift-mlp.pt
+      - runs/${profile}/base_policies/lift-mlp_rollouts.npz
+      - results/${profile}/base_policies/lift-mlp.json
+      - runs/${profile}/base_policies/can-diffusion.pt
+      - runs/${profile}/base_policies/can-diffusion_rollouts.npz
+      - results/${profile}/base_policies/can-diffusion.json
+      - runs/${profile}/base_policies/square-diffusion.pt
+      - runs/${profile}/base_policies/square-diffusion_rollouts.npz
+      - results/${profile}/base_policies/square-diffusion.json
       - data/${profile}/lift_mh.hdf5
+      - data/${profile}/lift_ph.hdf5
       - data/${profile}/can_mh.hdf5
       - data/${profile}/square_ph.hdf5
       - data/${profile}/square_mh.hdf5
+    params:
+      - params/profile.yaml:
+          - profile
+      - params/03_uncertainty_calibration.yaml:
+    outs:
+      - runs/${profile}/notebooks/03_uncertainty_calibration_robosuite.ipynb
+      - figures/${profile}/base_policies_robosuite.png:
+          cache: false
+      - figures/${profile}/uncertainty_calibration_robosuite.png:
+          cache: false
+      - results/${profile}/base_policies_robosuite.csv:
+          cache: false
+      - results/${profile}/calibration_robosuite.csv:
+          cache: false
+      - results/${profile}/calibration/lift-gmm.json:
+          cache: false
+      - results/${profile}/calibration/can-gmm.json:
+          cache: false
+      - results/${profile}/calibration/square-gmm.json:
+          cache: false
+      - results/${profile}/calibration/lift-mlp.json:
+          cache: false
+      - results/${profile}/calibration/can-diffusion.json:
+          cache: false
+      - results/${profile}/calibration/square-diffusion.json:
+          cache: false
+
+  calibration_kitchen:
+    cmd: python scripts/run_notebook.py notebooks/03_uncertainty_calibration.py params/03_uncertainty_calibration.yaml runs/${profile}/notebooks/03_uncertainty_calibration_kitchen.ipynb -p family kitchen
+    deps:
+      - notebooks/03_uncertainty_calibration.py
+      - scripts/run_notebook.py
+      - uarrl/experiments/calibration.py
+      - uarrl/uncertainty.py
+      - runs/${profile}/base_policies/kitchen-complete-diffusion.pt
+      - runs/${profile}/base_policies/kitchen-complete-diffusion_rollouts.npz
+      - results/${profile}/base_policies/kitchen-complete-diffusion.json
+      - runs/${profile}/base_policies/kitchen-partial-diffusion.pt
+      - runs/${profile}/base_policies/kitchen-partial-diffusion_rollouts.npz
+      - results/${profile}/base_policies/kitchen-partial-diffusion.json
+      - runs/${profile}/base_policies/kitchen-mixed-diffusion.pt
+      - runs/${profile}/base_policies/kitchen-mixed-diffusion_rollouts.npz
+      - results/${profile}/base_policies/kitchen-mixed-diffusion.json
       - data/${profile}/kitchen_complete.hdf5
       - data/${profile}/kitchen_partial.hdf5
       - data/${profile}/kitchen_mixed.hdf5
@@ -140,17 +202,20 @@ stages:
           - profile
       - params/03_uncertainty_calibration.yaml:
     outs:
-      - runs/${profile}/notebooks/03_uncertainty_calibration.ipynb
-      - figures/${profile}/base_policies.png:
+      - runs/${profile}/notebooks/03_uncertainty_calibration_kitchen.ipynb
+      - figures/${profile}/base_policies_kitchen.png:
           cache: false
-      - figures/${profile}/uncertainty_calibration.png:
+      - figures/${profile}/uncertainty_calibration_kitchen.png:
           cache: false
-      - results/${profile}/base_policies.csv:
+      - results/${profile}/base_policies_kitchen.csv:
           cache: false
-      - results/${profile}/calibration.csv:
+      - results/${profile}/calibration_kitchen.csv:
           cache: false
-    metrics:
-      - results/${profile}/calibration.json:
+      - results/${profile}/calibration/kitchen-complete-diffusion.json:
+          cache: false
+      - results/${profile}/calibration/kitchen-partial-diffusion.json:
+          cache: false
+      - results/${profile}/calibration/kitchen-mixed-diffusion.json:
           cache: false
 
   runs:
@@ -210,7 +275,7 @@ stages:
         - uarrl/baselines
         - uarrl/experiments/runs.py
         - runs/${profile}/base_policies/${item.base}.pt
-        - results/${profile}/calibration.json
+        - results/${profile}/calibration/${item.base}.json
       params:
         - params/profile.yaml:
             - profile

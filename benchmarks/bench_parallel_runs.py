@@ -12,7 +12,7 @@ hour as JSON:
 * ``parallel``: ``uarrl.experiments.runs.run_experiments`` with one worker process per core,
   1 torch thread each (what notebook 04 does).
 
-Needs the base policy and calibration of ``--profile`` (``dvc repro calibration``) and an
+Needs the base policy and calibration of ``--profile`` (``dvc repro calibration_robosuite``) and an
 otherwise idle machine. Checkpoints and records go to a temporary folder.
 """
 
@@ -55,8 +55,7 @@ def main() -> None:
         layout = Layout(args.profile, tmp)  # a scratch copy: the real runs/ and results/ stay untouched
         shutil.copytree(source.base_policies, layout.base_policies)
         shutil.copytree(source.data, layout.data)
-        layout.results.mkdir(parents=True)
-        shutil.copy(source.calibration, layout.calibration)
+        shutil.copytree(source.calibrations, layout.calibrations)
         times = {}
         for variant in ("sequential-1", "sequential-all", "parallel"):
             start = time.perf_counter()

@@ -21,15 +21,18 @@
 # * **ensemble variance** (Eq. 4): the variance of the members' sampled actions, averaged
 #   over action dimensions (the diffusion ensembles).
 #
-# For every state of the 50 evaluation episodes of each base policy it asks how well U tells
+# It runs once per family of tasks (robosuite's, Franka Kitchen's), so each family's runs need
+# only its own base policies. For every state of the evaluation episodes of each base policy
+# (50 in the paper profile) it asks how well U tells
 # states of failed episodes from states of successful ones (AUROC), and it chooses the initial
 # threshold U per task as a quantile of U on the successful episodes' states, set beside the
 # paper's Table 3. The paper's distance values are in the units of the authors' code (squared
 # distance / number of dataset rows on raw observations), shown as `distance-authors`.
 
 # %% tags=["parameters"]
-table_policies = ["lift-gmm", "can-gmm", "square-gmm", "lift-mlp", "can-diffusion", "square-diffusion"]
-policies = ["lift-gmm", "can-gmm", "square-gmm", "can-diffusion", "square-diffusion"]  # to calibrate
+family = "robosuite"  # which family of base policies (the DVC foreach runs each): robosuite or kitchen
+policies = {"robosuite": ["lift-gmm", "can-gmm", "square-gmm", "lift-mlp", "can-diffusion", "square-diffusion"],
+            "kitchen": ["kitchen-complete-diffusion", "kitchen-partial-diffusion", "kitchen-mixed-diffusion"]}
 quantile = 0.9  # U = this quantile of U(s) over states of successful base-policy episodes
 seed = 0
 device = "auto"
@@ -54,9 +57,12 @@ from uarrl.io import atomic_path
 from uarrl.policies import Ensemble, load_policy
 
 sns.set_theme(style="whitegrid")
+if family not in policies:
+    raise ValueError(f"unknown family {family!r}; the params list {sorted(policies)}")
+policies = policies[family]
 layout = Layout(profile, root)
 checkpoints, figures, results = layout.base_policies, layout.figures, layout.results
-for folder in (figures, results):
+for folder in (figures, layout.calibrations):
     folder.mkdir(parents=True, exist_ok=True)
 
 # %% [markdown]
@@ -66,9 +72,9 @@ for folder in (figures, results):
 # Franka Kitchen the normalized reward (bootstrap), which is what the paper reports there.
 
 # %%
-summaries = {n: json.loads((results / "base_policies" / f"{n}.json").read_text()) for n in table_policies}
+summaries = {n: json.loads((results / "base_policies" / f"{n}.json").read_text()) for n in policies}
 base_table = pd.DataFrame([s["row"] for s in summaries.values()], index=list(summaries))
-with atomic_path(results / "base_policies.csv") as tmp:
+with atomic_path(results / f"base_policies_{family}.csv") as tmp:
     base_table.to_csv(tmp, index=False)
 kitchen = base_table["task"].str.startswith("kitchen")
 shown = pd.DataFrame({
@@ -90,7 +96,7 @@ ax.set_xticks(x, [f"{n}\n{d}" for n, d in zip(base_table.index, base_table["data
 ax.set(ylim=(0, 1.05), ylabel="success rate (kitchen: normalized reward)", title="base policies over "
        f"{int(base_table['episodes'].iloc[0])} episodes (black: the paper's)")
 fig.tight_layout()
-fig.savefig(figures / "base_policies.png", dpi=110)
+fig.savefig(figures / f"base_policies_{family}.png", dpi=110)
 base_table.assign(paper=shown["paper"], train_s=[s["train_s"] for s in summaries.values()])
 
 # %% [markdown]
@@ -161,7 +167,7 @@ for (name, metric_name), (ax_hist, ax_time) in zip(shown, axes):
     ax_time.axhline(threshold, color="black", ls="--")
     ax_time.set(yscale="log", xlabel="env step", ylabel="U(s)", title=f"{name}: U along 12 episodes (--: U)")
 fig.tight_layout()
-fig.savefig(figures / "uncertainty_calibration.png", dpi=100)
+fig.savefig(figures / f"uncertainty_calibration_{family}.png", dpi=100)
 
 # %% [markdown]
 # ## 4. U per task, beside the paper's
@@ -173,8 +179,9 @@ fig.savefig(figures / "uncertainty_calibration.png", dpi=100)
 table[["policy", "metric", "U", "paper_U", "median_U_heldout", "median_U_success", "median_U_failure", "paper_decay", "auroc_states", "auroc_episodes", "base_fraction_at_U"]]
 
 # %%
-thresholds = {name: {m: float(t) for (n, m), (_, _, t, _) in measured.items() if n == name} for name in policies}
-with atomic_path(results / "calibration.csv") as tmp:
+with atomic_path(results / f"calibration_{family}.csv") as tmp:
     table.to_csv(tmp, index=False, float_format="%.6g")
-with atomic_path(results / "calibration.json") as tmp:
-    Path(tmp).write_text(json.dumps({"quantile": quantile, "U": thresholds}, indent=2) + "\n")
+for name in policies:  # one file per base policy: its runs depend on it alone
+    U = {m: float(t) for (n, m), (_, _, t, _) in measured.items() if n == name}
+    with atomic_path(layout.calibration(name)) as tmp:
+        Path(tmp).write_text(json.dumps({"quantile": quantile, "U": U}, indent=2) + "\n")

@@ -33,6 +33,8 @@ def rng():
 
 
 def pytest_collection_modifyitems(items):
-    """The smoke pipeline first: with `-n 2 --dist loadfile` (pyproject.toml) its file goes to
-    one worker at once and runs its minutes there, while the other worker takes every other file."""
-    items.sort(key=lambda item: item.path.name != "test_pipeline.py")  # stable: the rest keep their order
+    """The two smoke pipelines first: with `-n 2 --dist loadfile` (pyproject.toml) the first file
+    goes to one worker and the second to the other, so robosuite's minutes run on one core while
+    Franka Kitchen's and then every other file share the other."""
+    first = ("test_pipeline.py", "test_pipeline_kitchen.py")
+    items.sort(key=lambda item: first.index(item.path.name) if item.path.name in first else len(first))

@@ -1,8 +1,17 @@
 """Helpers shared by the tests (importable because pytest puts tests/ on sys.path)."""
 
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 
 from uarrl.envs.manipulation import obs_dim
+
+ROOT = Path(__file__).resolve().parents[1]
+GENERATED = ("data/", "runs/", "results/", "figures/", "dvc.lock")
 
 
 def synthetic(task, lengths, seed=0, states=True):
@@ -21,3 +30,28 @@ def synthetic(task, lengths, seed=0, states=True):
     if states:
         demos["states"] = rng.normal(size=(rows, 32))
     return demos
+
+
+def sh(*args, cwd, check=True):
+    """Run a command with this interpreter first on PATH (DVC stages call `python`)."""
+    path = f"{Path(sys.executable).parent}:{os.environ['PATH']}"
+    result = subprocess.run(args, cwd=cwd, capture_output=True, text=True,
+                            env={**os.environ, "PATH": path, "DVC_NO_ANALYTICS": "1"})
+    if check:
+        assert result.returncode == 0, f"{' '.join(args)} failed:\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}"
+    return result
+
+
+def smoke_project(dest, *targets):
+    """A copy of the project as a fresh clone has it (no data, runs, results or figures), in the
+    smoke profile, after `dvc repro <targets>`."""
+    files = sh("git", "ls-files", "-co", "--exclude-standard", cwd=ROOT).stdout.split()
+    for name in files:
+        if not name.startswith(GENERATED) and (ROOT / name).is_file():
+            (dest / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / name, dest / name)
+    profile = dest / "params" / "profile.yaml"
+    profile.write_text(profile.read_text().replace("profile: quick", "profile: smoke"))
+    sh("git", "init", "-q", cwd=dest)
+    sh("dvc", "repro", *targets, cwd=dest)
+    return dest

@@ -1,65 +1,38 @@
-"""The whole pipeline, demonstrations -> figures (Franka Kitchen's too), under `dvc repro` with the smoke profile.
+"""The whole robosuite pipeline, demonstrations -> figures, under `dvc repro` with the smoke profile.
 
 A copy of the project (as a fresh clone has it: no data, runs, results or figures) runs every
-stage that the figures need; then the figure notebook must refuse broken run records.
+stage that the figures need; then the figure notebook must refuse broken run records. Franka
+Kitchen's chain is independent of it and has its own project (test_pipeline_kitchen.py), so the
+two run on the two test workers at once.
 """
 
 import json
-import os
 import shutil
-import subprocess
 import sys
-from pathlib import Path
 
 import pandas as pd
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-GENERATED = ("data/", "runs/", "results/", "figures/", "dvc.lock")
-
-
-def sh(*args, cwd, check=True):
-    path = f"{Path(sys.executable).parent}:{os.environ['PATH']}"  # stages call `python`: this one
-    result = subprocess.run(args, cwd=cwd, capture_output=True, text=True,
-                            env={**os.environ, "PATH": path, "DVC_NO_ANALYTICS": "1"})
-    if check:
-        assert result.returncode == 0, f"{' '.join(args)} failed:\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}"
-    return result
+from helpers import sh, smoke_project
 
 
 @pytest.fixture(scope="module")
 def project(tmp_path_factory):
-    dest = tmp_path_factory.mktemp("project")
-    files = sh("git", "ls-files", "-co", "--exclude-standard", cwd=ROOT).stdout.split()
-    for name in files:
-        if not name.startswith(GENERATED) and (ROOT / name).is_file():
-            (dest / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(ROOT / name, dest / name)
-    profile = dest / "params" / "profile.yaml"
-    profile.write_text(profile.read_text().replace("profile: quick", "profile: smoke"))
-    sh("git", "init", "-q", cwd=dest)
-    sh("dvc", "repro", "figures", "critic_ablation", "threshold_ablations", "kitchen_figures", cwd=dest)
-    return dest
+    return smoke_project(tmp_path_factory.mktemp("project"), "figures", "critic_ablation", "threshold_ablations")
 
 
 def test_smoke_pipeline_trains_and_calibrates_every_base_policy(project):
     results = project / "results" / "smoke"
-    table = pd.read_csv(results / "base_policies.csv")
-    assert sorted(table["policy"]) == sorted(["gmm", "gmm", "gmm", "mlp"] + ["diffusion"] * 5)
-    assert (table["episodes"] == 2).all()
-    kitchen = table[table["task"].str.startswith("kitchen")]
-    assert sorted(kitchen["dataset"]) == ["complete", "mixed", "partial"]
-    assert (kitchen["score_low"] <= kitchen["score"]).all() and (kitchen["score"] <= kitchen["score_high"]).all()
-    assert kitchen["score"].between(0, 1).all() and table.loc[~table.index.isin(kitchen.index), "score"].isna().all()
-    calibration = json.loads((results / "calibration.json").read_text())["U"]
-    assert sorted(calibration) == ["can-diffusion", "can-gmm", "kitchen-complete-diffusion", "kitchen-mixed-diffusion",
-                                   "kitchen-partial-diffusion", "lift-gmm", "square-diffusion", "square-gmm"]
-    for name in ("can-diffusion", "kitchen-mixed-diffusion"):
-        assert sorted(calibration[name]) == ["distance", "distance-authors", "ensemble", "ensemble-std"]
-    assert all(u > 0 for metrics in calibration.values() for u in metrics.values())
+    table = pd.read_csv(results / "base_policies_robosuite.csv")
+    assert sorted(table["policy"]) == sorted(["gmm", "gmm", "gmm", "mlp", "diffusion", "diffusion"])
+    assert (table["episodes"] == 2).all() and "score" not in table  # the normalized reward is Kitchen's
+    calibrated = {p.stem: json.loads(p.read_text())["U"] for p in (results / "calibration").iterdir()}
+    assert sorted(calibrated) == ["can-diffusion", "can-gmm", "lift-gmm", "lift-mlp", "square-diffusion", "square-gmm"]
+    assert sorted(calibrated["lift-mlp"]) == ["distance", "distance-authors"]
+    assert sorted(calibrated["can-diffusion"]) == ["distance", "distance-authors", "ensemble", "ensemble-std"]
+    assert all(u > 0 for metrics in calibrated.values() for u in metrics.values())
     assert (project / "data" / "smoke" / "square_mh.hdf5").is_file()
-    for kind in ("complete", "partial", "mixed"):
-        assert (project / "data" / "smoke" / f"kitchen_{kind}.hdf5").is_file()
+    assert not (project / "data" / "smoke" / "kitchen_complete.hdf5").exists()  # Kitchen's chain never ran
 
 
 def test_smoke_pipeline_draws_every_figure(project):
@@ -83,25 +56,6 @@ def test_smoke_pipeline_draws_every_figure(project):
     assert decorator["learner_success_rate"].between(0, 1).all()  # its own evaluation protocol too
     status = sh("dvc", "status", "figures", cwd=project).stdout
     assert "up to date" in status
-
-
-def test_smoke_pipeline_runs_and_draws_franka_kitchen(project):
-    figures = project / "figures" / "smoke"
-    for name in ("kitchen_complete", "kitchen_ablation"):
-        assert (figures / f"{name}.png").stat().st_size > 0 and (figures / f"{name}.pdf").stat().st_size > 0
-    summary = pd.read_csv(project / "results" / "smoke" / "kitchen_summary.csv")
-    assert sorted(summary["cell"]) == sorted(
-        [f"kitchen-complete-diffusion_{m}" for m in ("ours-distance", "ours-ensemble", "rpl")]
-        + [f"kitchen-{d}-diffusion_ours-{m}" for d in ("partial", "mixed") for m in ("distance", "ensemble")])
-    assert (summary["seeds"] == 2).all() and (summary["budget_steps"] == 40).all()
-    assert summary["final_score"].between(0, 1).all()
-    cell = project / "results" / "smoke" / "runs" / "kitchen-mixed-diffusion_ours-ensemble"
-    records = pd.read_csv(cell / "kitchen-mixed-diffusion_ours-ensemble_s0.csv")
-    assert set(records["task"]) == {"kitchen-mixed"} and set(records["metric"]) == {"ensemble"}
-    assert (records["score"] == records["return_mean"] / 4).all()
-    sac = json.loads((cell / "kitchen-mixed-diffusion_ours-ensemble_s0.json").read_text())["sac"]
-    assert (sac["actor_lr"], sac["critic_lr"]) == (1e-5, 1e-3)  # the paper's Kitchen learning rates
-    assert "up to date" in sh("dvc", "status", "kitchen_figures", cwd=project).stdout
 
 
 @pytest.mark.parametrize("damage, message", [

@@ -15,7 +15,7 @@ from uarrl.experiments.runs import COLUMNS, RunSpec, calibrated_threshold, cell_
 @pytest.fixture(scope="module")
 def setup(tmp_path_factory):
     layout = Layout("smoke", tmp_path_factory.mktemp("runs"))
-    for folder in (layout.data, layout.base_policies, layout.results):
+    for folder in (layout.data, layout.base_policies, layout.calibrations):
         folder.mkdir(parents=True)
     demos = synthetic("lift", [12, 15, 10, 14], seed=0)
     demos["actions"] = np.tanh(demos["actions"])
@@ -27,7 +27,7 @@ def setup(tmp_path_factory):
                           policy_kwargs={"hidden_sizes": [8], "denoising_steps": 4})
     policy, _ = train_base_policy(spec, layout.data, device="cpu", progress=False)
     policy.save(layout.base_policies / "lift-diffusion.pt", **policy.metadata)
-    layout.calibration.write_text(json.dumps({"U": {"lift-mlp": {"distance": 2.5}}}))
+    layout.calibration("lift-mlp").write_text(json.dumps({"U": {"distance": 2.5}}))
     return layout
 
 
@@ -102,7 +102,7 @@ def test_sac_by_base_overrides_the_shared_sac_settings():
 
 def test_a_kitchen_run_records_the_normalized_reward(tmp_path):
     layout = Layout("smoke", tmp_path)
-    for folder in (layout.data, layout.base_policies, layout.results):
+    for folder in (layout.data, layout.base_policies, layout.calibrations):
         folder.mkdir(parents=True)
     generate_kitchen("complete", 1, layout.data / "kitchen_complete.hdf5", workers=1, progress=False)
     spec = BasePolicySpec(task="kitchen-complete", kind="diffusion", dataset="complete", steps=3,
@@ -195,12 +195,12 @@ def test_bad_specs_and_missing_calibration(setup, tmp_path):
         RunSpec(base="lift-mlp", sac={"lr": 1e-3})
     with pytest.raises(ValueError, match=r"unknown settings \['steps'\]"):
         RunSpec.from_params({"base": "lift-mlp", "steps": 10})
-    with pytest.raises(ValueError, match="no U for base 'lift-mlp' and metric 'ensemble'"):
-        calibrated_threshold(setup.calibration, "lift-mlp", "ensemble")
+    with pytest.raises(ValueError, match="no U for metric 'ensemble'"):
+        calibrated_threshold(setup.calibration("lift-mlp"), "ensemble")
     with pytest.raises(ValueError, match="minimum is a fraction of U"):
         RunSpec(base="lift-mlp", minimum=2.0)
     with pytest.raises(FileNotFoundError, match="dvc repro calibration"):
-        calibrated_threshold(tmp_path / "nope.json", "lift-mlp", "distance")
+        calibrated_threshold(tmp_path / "nope.json", "distance")
 
 
 def test_a_stale_checkpoint_is_not_resumed(setup, capsys):

@@ -8,6 +8,7 @@ Every pipeline stage reads and writes under its profile's folders, so the ``quic
     runs/<profile>/base_policies/<name>.pt        base policies (notebook 02)
     runs/<profile>/rl/<run_id>.pt                 residual-RL checkpoints (notebook 04)
     runs/<profile>/notebooks/*.ipynb              executed notebooks
+    results/<profile>/calibration/<name>.json     U per metric of a base policy (notebook 03)
     results/<profile>/...                         small tables, committed
     figures/<profile>/...                         figures, committed
 """
@@ -52,8 +53,12 @@ class Layout:
         return self.results / "runs"
 
     @property
-    def calibration(self) -> Path:
-        return self.results / "calibration.json"
+    def calibrations(self) -> Path:
+        """One JSON of U per metric for each calibrated base policy."""
+        return self.results / "calibration"
+
+    def calibration(self, base: str) -> Path:
+        return self.calibrations / f"{base}.json"
 
     @property
     def figures(self) -> Path:

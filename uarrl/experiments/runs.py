@@ -2,7 +2,7 @@
 
 A run loads a base policy trained by notebook 02 (``runs/<profile>/base_policies/<base>.pt``),
 builds its uncertainty metric on exactly that policy's training data, starts tau at the U
-calibrated by notebook 03 (``results/<profile>/calibration.json``) unless the spec sets one, and
+calibrated by notebook 03 (``results/<profile>/calibration/<base>.json``) unless the spec sets one, and
 runs Algorithm 1 (:func:`uarrl.algorithm.run`) with a checkpoint, so an interrupted run resumes.
 Its evaluation records become one tidy CSV with :data:`COLUMNS` first, in the folder of its
 *cell* (base, method, condition), one file per seed: ``results/<profile>/runs/<cell>/<run_id>.csv``;
@@ -187,15 +187,16 @@ def cell_specs(base: str, method: str, condition: str, settings: dict) -> list[R
     return [RunSpec.from_params({**fields_, **overrides, "seed": seed}) for seed in seeds]
 
 
-def calibrated_threshold(calibration_path, base: str, metric: str) -> float:
-    """U of (base, metric) from notebook 03's ``calibration.json``, with a clear error if absent."""
+def calibrated_threshold(calibration_path, metric: str) -> float:
+    """U of ``metric`` from a base policy's calibration (notebook 03), with a clear error if absent."""
     path = Path(calibration_path)
     if not path.is_file():
-        raise FileNotFoundError(f"no calibration file {path}; run `dvc repro calibration` or set U in the spec")
+        raise FileNotFoundError(f"no calibration file {path}; run notebook 03 (`dvc repro calibration_robosuite` or "
+                                "`calibration_kitchen`) or set U in the spec")
     table = json.loads(path.read_text())["U"]
-    if metric not in table.get(base, {}):
-        raise ValueError(f"{path} has no U for base {base!r} and metric {metric!r}; calibrated: {table}")
-    return float(table[base][metric])
+    if metric not in table:
+        raise ValueError(f"{path} has no U for metric {metric!r}; calibrated: {table}")
+    return float(table[metric])
 
 
 def method_parts(spec: RunSpec, base, base_spec: BasePolicySpec, layout: Layout, device: str):
@@ -203,7 +204,7 @@ def method_parts(spec: RunSpec, base, base_spec: BasePolicySpec, layout: Layout,
     sac = SACConfig(**{**spec.sac, "device": device})
     if spec.method == "ours":
         metric = make_metric(spec.metric, base, load_training_data(base_spec, layout.data)["obs"], device=device)
-        U = spec.U if spec.U is not None else calibrated_threshold(layout.calibration, spec.base, spec.metric)
+        U = spec.U if spec.U is not None else calibrated_threshold(layout.calibration(spec.base), spec.metric)
         schedule = (ExponentialDecay(U, spec.decay_rate, spec.minimum * U) if spec.schedule == "exponential"
                     else Constant(U))
         return (lambda obs_dim, act_dim: ResidualSAC(obs_dim, act_dim, sac)), UncertaintyGate(metric, schedule)
