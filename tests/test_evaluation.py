@@ -13,6 +13,11 @@ def test_wilson_interval_hand_value_and_edges():
     assert low == pytest.approx(0.4902, abs=1e-4) and high == pytest.approx(0.9433, abs=1e-4)
     assert success_interval(0, 50)[0] == 0.0 and success_interval(0, 50)[1] > 0.0
     assert success_interval(50, 50)[1] == 1.0 and success_interval(50, 50)[0] < 1.0
+    for episodes in range(1, 61):  # the rate always lies inside, also where rounding once put 0/10 outside
+        assert success_interval(0, episodes)[0] == 0.0 and success_interval(episodes, episodes)[1] == 1.0
+        for wins in range(episodes + 1):
+            low, high = success_interval(wins, episodes)
+            assert low <= wins / episodes <= high
     wide, narrow = success_interval(20, 50), success_interval(200, 500)
     assert narrow[1] - narrow[0] < wide[1] - wide[0]
     with pytest.raises(ValueError, match="successes"):

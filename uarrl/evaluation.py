@@ -86,7 +86,8 @@ def success_interval(successes: int, episodes: int, confidence: float = 0.95) ->
     p = successes / episodes
     centre = (p + z * z / (2 * episodes)) / (1 + z * z / episodes)
     half = z / (1 + z * z / episodes) * np.sqrt(p * (1 - p) / episodes + z * z / (4 * episodes**2))
-    return float(max(0.0, centre - half)), float(min(1.0, centre + half))
+    # The interval contains p; clamping to it removes rounding (centre - half is 2.8e-17 at 0/10).
+    return float(max(0.0, min(p, centre - half))), float(min(1.0, max(p, centre + half)))
 
 
 def mean_interval(values, confidence: float = 0.95, resamples: int = 10_000, seed: int = 0) -> tuple[float, float]:
