@@ -55,7 +55,7 @@ profiles:
                   square-diffusion: 1000, kitchen-complete-diffusion: 1000, kitchen-partial-diffusion: 1000,
                   kitchen-mixed-diffusion: 1000}  # 41 cells must fit the hour: evaluations are most of a cell
     eval_every: 1000  # evaluated at the start and the end only
-    eval_episodes: 4  # 8 episodes per point over the 2 seeds
+    eval_episodes: 3  # 6 episodes per point over the 2 seeds (4 took the pipeline to 60.5 min)
     sac: {learning_starts: 250}
     ibrl: {hidden_sizes: [256, 256], learning_starts: 250}  # 1024-wide ensembles are GPU-sized
     dppo: {n_steps: 500}  # two PPO updates in 1000 steps
