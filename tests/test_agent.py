@@ -94,6 +94,33 @@ def test_eq9_target_and_eq10_loss_by_hand(terminated, backup_entropy):
     torch.testing.assert_close(loss, expected)
 
 
+def constant_critics(critics, values):
+    """Make critic i output ``values[i]`` whatever its input."""
+    with torch.no_grad():
+        for q, v in zip(critics, values):
+            q[-1].weight.zero_()
+            q[-1].bias.fill_(v)
+
+
+def test_critic_subset_takes_the_min_over_a_random_subset_and_the_actor_the_mean():
+    agent = make_agent(num_critics=4, critic_subset=2, backup_entropy=False, gamma=1.0)
+    constant_critics(agent.target_critics, [0.0, 1.0, 2.0, 3.0])
+    constant_critics(agent.critics, [10.0] * 4)
+    batch = {**make_batch(), "reward": torch.zeros(B)}
+    targets = set()
+    for _ in range(200):
+        with torch.no_grad():  # every critic outputs 10, so loss = 4 (10 - y)^2
+            targets.add(round(10 - (agent.critic_loss(batch).item() / 4) ** 0.5, 4))
+    # min of 2 distinct critics out of {0, 1, 2, 3}: 0, 1 or 2 (each has probability >= 1/6), never 3
+    assert targets == {0.0, 1.0, 2.0}
+    constant_critics(agent.critics, [0.0, 1.0, 2.0, 5.0])
+    agent.actor = FixedActor()
+    loss, _ = agent.actor_loss(batch)  # Eq. 11 with the ensemble mean 2, not the min 0
+    torch.testing.assert_close(loss, (agent.alpha * -1.3 - 2.0).detach())
+    with pytest.raises(ValueError, match="critic_subset"):
+        SACConfig(num_critics=2, critic_subset=3)
+
+
 def test_residual_mean_starts_at_zero():
     agent = make_agent()
     a_r = agent.residual(np.random.default_rng(0).normal(size=(5, OBS)), deterministic=True)

@@ -39,8 +39,10 @@ class SACConfig:
     learning rates 1e-4) and, where the paper is silent, the authors' released code
     (LayerNorm, gamma 0.99, Polyak 0.005, initial temperature 0.01, target entropy
     -|A|/2, zero-initialised residual mean). Their code also used 8 critic and 2 actor updates
-    per env step and a 10k-step critic-only burn-in; here those are opt-in (``utd_ratio=8,
-    actor_every=4, critic_burn_in=10_000``) because they multiply the cost per step.
+    per env step, an ensemble of 10 critics with the target's minimum over a random 2, and a
+    10k-step critic-only burn-in; here those are opt-in (``utd_ratio=8, actor_every=4,
+    num_critics=10, critic_subset=2, critic_burn_in=10_000``) because they multiply the cost
+    per step.
     """
 
     hidden_sizes: tuple[int, ...] = (256, 256)
@@ -54,6 +56,7 @@ class SACConfig:
     target_entropy: float | None = None  # None: -act_dim / 2
     layer_norm: bool = True
     num_critics: int = 2
+    critic_subset: int | None = None  # target: min over a random subset of this many (None: all)
     critic_input: str = "combined"
     residual_scale: float = 1.0  # Policy Decorator's bound alpha on the residual (ours: 1)
     backup_entropy: bool = True  # keep the -alpha log pi term of Eq. 9 (the authors drop it)
@@ -75,6 +78,9 @@ class SACConfig:
         for name in ("utd_ratio", "actor_every", "batch_size", "num_critics", "buffer_size"):
             if getattr(self, name) < 1:
                 raise ValueError(f"SACConfig.{name} must be >= 1, got {getattr(self, name)}")
+        if self.critic_subset is not None and not 1 <= self.critic_subset <= self.num_critics:
+            raise ValueError(f"SACConfig: need 1 <= critic_subset <= num_critics, got "
+                             f"{self.critic_subset} and {self.num_critics}")
         self.hidden_sizes = tuple(self.hidden_sizes)
         self.log_std_bounds = tuple(self.log_std_bounds)
 
@@ -176,11 +182,19 @@ class ResidualSAC:
             return (self.cfg.residual_scale * a_r + a_b).clamp(-1.0, 1.0)
         return self.cfg.residual_scale * a_r  # Eq. 7: Q(s, a_r)
 
+    def target_subset(self) -> nn.ModuleList | list[nn.Module]:
+        """The target critics the bootstrap takes its minimum over: all of them (SAC's clipped
+        double Q), or a fresh random ``critic_subset`` of them per update (REDQ, the authors' code)."""
+        k = self.cfg.critic_subset
+        if k is None:
+            return self.target_critics
+        return [self.target_critics[i] for i in torch.randperm(self.cfg.num_critics)[:k].tolist()]
+
     def critic_loss(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
         with torch.no_grad():
             a_r_next, log_prob_next = self.actor(batch["next_obs"])  # a'_r ~ pi_r(. | s')
             q_next = q_values(
-                self.target_critics, batch["next_obs"], self.critic_action(a_r_next, batch["next_a_b"])
+                self.target_subset(), batch["next_obs"], self.critic_action(a_r_next, batch["next_a_b"])
             ).min(dim=0).values
             if self.cfg.backup_entropy:
                 q_next = q_next - self.alpha * log_prob_next
@@ -195,7 +209,9 @@ class ResidualSAC:
 
     def actor_loss(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
         a_r, log_prob = self.actor(batch["obs"])  # a_r ~ pi_r(. | s)
-        q = q_values(self.critics, batch["obs"], self.critic_action(a_r, batch["a_b"])).min(dim=0).values
+        q = q_values(self.critics, batch["obs"], self.critic_action(a_r, batch["a_b"]))
+        # SAC: the min of its critics; an ensemble with a target subset (REDQ): the mean of all
+        q = q.min(dim=0).values if self.cfg.critic_subset is None else q.mean(dim=0)
         # Eq. 11 (as a loss to minimise): alpha log pi_r(a_r | s) - Q(s, a_r + a_b)
         return (self.alpha.detach() * log_prob - q).mean(), log_prob.detach()
 
