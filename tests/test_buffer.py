@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import torch
 
-from uarrl.buffer import FIELDS, ReplayBuffer
+from uarrl.buffer import FIELDS, ReplayBuffer, returns_to_go
 
 
 def fill(buffer, n, rng):
@@ -53,3 +53,18 @@ def test_bad_rows_raise():
         buffer.add(np.zeros(3), np.zeros(2), np.zeros(2), np.nan, np.zeros(3), np.zeros(2), False)
     with pytest.raises(ValueError, match="empty"):
         buffer.sample(4)
+
+
+def test_returns_to_go_splits_episodes_at_terminations_and_time_outs(rng):
+    # three episodes: 3 steps ending in success (reward 1), 2 steps cut by a time-out, 2 steps
+    # still running; each row's s' is the next row's s within an episode
+    states = [rng.normal(size=3) for _ in range(10)]
+    episodes = [([0, 1, 2, 3], [0, 0, 1], True), ([4, 5, 6], [0.5, 0], False), ([7, 8, 9], [0, 1.0], False)]
+    buffer = ReplayBuffer(3, 2, 20)
+    for ids, rewards, succeeds in episodes:
+        for j, r in enumerate(rewards):
+            last = j == len(rewards) - 1
+            buffer.add(states[ids[j]], np.zeros(2), np.zeros(2), r, states[ids[j + 1]], np.zeros(2), succeeds and last)
+    G, ended = returns_to_go({k: v[: len(buffer)] for k, v in buffer.data.items()}, gamma=0.5)
+    np.testing.assert_allclose(G, [0.25, 0.5, 1.0, 0.5, 0.0, 0.5, 1.0])
+    assert ended.tolist() == [True] * 3 + [False] * 4

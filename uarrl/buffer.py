@@ -72,3 +72,26 @@ class ReplayBuffer:
         self.size = len(state["data"]["obs"])
         self.ptr = state["ptr"]
         self.rng.bit_generator.state = state["rng"]
+
+
+def returns_to_go(data: dict[str, np.ndarray], gamma: float) -> tuple[np.ndarray, np.ndarray]:
+    """The discounted return G_t = r_t + gamma G_t+1 reached after each stored transition, and
+    whether its episode ended in termination (success), for rows in collection order (a
+    buffer's ``data`` before it wraps).
+
+    An episode ends at a terminated row or where the next row does not start at this row's s'
+    (a time-out). On a timed-out episode G_t is a lower bound: its rewards after the time limit
+    were never collected. Used to check a critic's values against what actually happened.
+    """
+    obs, next_obs, reward, terminated = (np.asarray(data[k]) for k in ("obs", "next_obs", "reward", "terminated"))
+    n = len(obs)
+    ends = np.ones(n, bool)
+    ends[:-1] = (terminated[:-1] > 0) | np.any(next_obs[:-1] != obs[1:], axis=1)
+    G, ended = np.zeros(n), np.zeros(n, bool)
+    g, success = 0.0, False
+    for t in range(n - 1, -1, -1):
+        if ends[t]:
+            g, success = 0.0, bool(terminated[t] > 0)
+        g = reward[t] + gamma * g
+        G[t], ended[t] = g, success
+    return G, ended
