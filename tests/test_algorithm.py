@@ -99,6 +99,14 @@ def test_time_out_truncates_and_bootstraps(base_policy, distance, stored):
     assert not terminated.any()
 
 
+def test_time_out_as_terminal_when_asked(base_policy, distance, stored):
+    # the authors' code's masks: every 3-step episode's last transition is stored as terminal
+    sac = SACConfig(hidden_sizes=(32, 32), batch_size=32, learning_starts=100, device="cpu", timeout_terminal=True)
+    short_run(base_policy, distance, total=300, horizon=3, sac=sac)
+    rewards, terminated = np.array(stored).T
+    np.testing.assert_array_equal(terminated, np.tile([0, 0, 1], 100))
+
+
 def test_dims_mismatch_between_base_and_env(base_policy, distance):
     class Wrong:
         obs_dim, act_dim = 3, 2

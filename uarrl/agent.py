@@ -65,6 +65,7 @@ class SACConfig:
     actor_every: int = 1  # one actor + temperature update per this many critic updates
     learning_starts: int = 1000  # environment steps before the first update
     critic_burn_in: int = 0  # first steps: execute a_b only and update only the critic
+    timeout_terminal: bool = False  # store time-outs as terminal, as the authors' code does (a bug, REFERENCE §2)
     buffer_size: int = 1_000_000
     device: str = "auto"
 

@@ -62,6 +62,7 @@ class IBRLConfig:
     actor_every: int = 1
     learning_starts: int = 1000
     critic_burn_in: int = 0
+    timeout_terminal: bool = False  # as SACConfig's
     buffer_size: int = 1_000_000
     device: str = "auto"
 
