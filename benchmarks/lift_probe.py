@@ -7,9 +7,9 @@
 Each argument is ``<name>=<SACConfig overrides as JSON>``: a run cell (lift-gmm, ours-distance, condition <name>)
 with condition ``long``'s settings (paper profile: evaluation every 10k steps over 20 episodes, decay 200k) but
 6e4 steps (or ``--steps``: a longer budget resumes the same runs), seeds 0 and 1 side by side (one probe) or
-seed 0 of each (several). Needs the paper profile's lift-gmm base policy and calibration (`dvc repro calibration_robosuite` with profile paper); writes
-results/paper/runs/lift-gmm_ours-distance_<name>/ and resumes from runs/paper/rl/ checkpoints. Read the critic
-afterwards with benchmarks/critic_vs_return.py.
+seed 0 of each (several). Needs the paper profile's lift-gmm base policy and calibration
+(`dvc repro calibration_robosuite` with profile paper); writes results/paper/runs/lift-gmm_ours-distance_<name>/
+and resumes from runs/paper/rl/ checkpoints. Read the critic afterwards with benchmarks/critic_vs_return.py.
 """
 
 import json
