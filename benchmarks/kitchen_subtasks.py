@@ -1,7 +1,7 @@
 """Where does a Kitchen Complete diffusion base stop? The step at which each sub-task is done, for
 the demonstrations and for the behaviour-cloned policy's rollouts (optionally past the 280-step limit).
 
-    python benchmarks/kitchen_subtasks.py --steps 20000 --episodes 20 --horizon 600 [--data-dir data/paper]
+    python benchmarks/kitchen_subtasks.py --steps 20000 --episodes 20 --horizon 600 [--lr 1e-3 --data-dir data/paper]
 
 Trains one diffusion member on ``<data-dir>/kitchen_complete.hdf5`` (the paper profile's spec, one
 thread), plays ``--episodes`` seeded episodes of ``--horizon`` steps and prints, per sub-task, how
@@ -27,6 +27,7 @@ p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 p.add_argument("--steps", type=int, default=20000)
 p.add_argument("--episodes", type=int, default=20)
 p.add_argument("--horizon", type=int, default=LIMIT)
+p.add_argument("--lr", type=float, help="behaviour-cloning learning rate (default: the diffusion policy's 1e-4)")
 p.add_argument("--data-dir", default="data/paper")
 p.add_argument("--out")
 args = p.parse_args()
@@ -80,7 +81,8 @@ def summary(rows: list[dict]) -> dict:
 
 
 demos = demonstration_steps(Path(args.data_dir) / "kitchen_complete.hdf5")
-spec = BasePolicySpec(task="kitchen-complete", kind="diffusion", dataset="complete", steps=args.steps, ensemble=1)
+spec = BasePolicySpec(task="kitchen-complete", kind="diffusion", dataset="complete", steps=args.steps, lr=args.lr,
+                      ensemble=1)
 policy, _ = train_base_policy(spec, data_dir=args.data_dir, progress=False)
 rolls = rollout_steps(policy, args.episodes, args.horizon)
 result = {"args": vars(args), "demonstrations": summary(demos), "policy": summary(rolls),

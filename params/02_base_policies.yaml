@@ -10,11 +10,15 @@ policies:
   lift-mlp: {task: lift, kind: mlp, dataset: ph, filter_key: train, steps: 1500}
   can-diffusion: {task: can, kind: diffusion, dataset: mh, filter_key: train, steps: 7500, ensemble: 5}
   square-diffusion: {task: square, kind: diffusion, dataset: mh, filter_key: train, steps: 5000, ensemble: 5}
-  # Franka Kitchen: diffusion ensembles on the D4RL-like datasets of notebook 01_kitchen (steps not yet swept
-  # against the paper's 0.69 normalized reward on Kitchen Complete)
-  kitchen-complete-diffusion: {task: kitchen-complete, kind: diffusion, dataset: complete, steps: 10000, ensemble: 5}
-  kitchen-partial-diffusion: {task: kitchen-partial, kind: diffusion, dataset: partial, steps: 10000, ensemble: 5}
-  kitchen-mixed-diffusion: {task: kitchen-mixed, kind: diffusion, dataset: mixed, steps: 10000, ensemble: 5}
+  # Franka Kitchen: diffusion ensembles on the D4RL-like datasets of notebook 01_kitchen, with DPPO's learning
+  # rate for its gym-suite (D4RL) diffusion policies, 1e-3: on Kitchen Complete one member scored 0.45 at 20k
+  # steps against 0.16 with robomimic's 1e-4 (results/benchmarks/base_policy_sweep_kitchen-complete*.json)
+  kitchen-complete-diffusion: {task: kitchen-complete, kind: diffusion, dataset: complete, steps: 20000, lr: 0.001,
+                               ensemble: 5}
+  kitchen-partial-diffusion: {task: kitchen-partial, kind: diffusion, dataset: partial, steps: 20000, lr: 0.001,
+                              ensemble: 5}
+  kitchen-mixed-diffusion: {task: kitchen-mixed, kind: diffusion, dataset: mixed, steps: 20000, lr: 0.001,
+                            ensemble: 5}
 eval_episodes: 50
 eval_seed: 1
 curve_points: 4
