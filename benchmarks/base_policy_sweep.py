@@ -1,7 +1,7 @@
 """How a base policy's success grows with behaviour-cloning steps: the data behind the specs.
 
     python benchmarks/base_policy_sweep.py --task can --kind gmm --dataset mh --steps 6000 --every 1000 \
-        [--filter-key worse --num-demos 100 --lr 1e-3 --episodes 30 --ensemble 1 --data-dir data/paper --out sweep.json]
+        [--filter-key worse --num-demos 100 --lr 1e-3 --lr-min 1e-4 --episodes 30 --ensemble 1 --data-dir data/paper --out sweep.json]
 
 Trains one spec (uarrl.experiments.base_policies) and every ``--every`` steps evaluates the policy
 over ``--episodes`` seeded episodes in 2 worker processes, printing success and its 95% interval
@@ -32,6 +32,7 @@ p.add_argument("--num-demos", type=int)
 p.add_argument("--ensemble", type=int, default=1)
 p.add_argument("--hidden", type=int, nargs="*")
 p.add_argument("--lr", type=float)
+p.add_argument("--lr-min", type=float, help="cosine decay of the learning rate down to this over --steps")
 p.add_argument("--ema-decay", type=float)
 p.add_argument("--episodes", type=int, default=30)
 p.add_argument("--threads", type=int, default=2)
@@ -58,6 +59,7 @@ if __name__ == "__main__":  # the evaluation workers are spawned processes
     torch.set_num_threads(args.threads)
     spec = BasePolicySpec(task=args.task, kind=args.kind, dataset=args.dataset, steps=args.steps,
                           filter_key=args.filter_key, num_demos=args.num_demos, ensemble=args.ensemble, lr=args.lr,
+                          lr_min=args.lr_min,
                           ema_decay=args.ema_decay,
                           policy_kwargs={"hidden_sizes": args.hidden} if args.hidden else {})
     start, curve = time.time(), []

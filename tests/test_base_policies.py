@@ -79,6 +79,8 @@ def test_select_demos_is_a_seeded_renumbered_subset():
     ({"task": "lift", "kind": "gmm", "dataset": "mh", "steps": 0}, "steps must be an integer >= 1"),
     ({"task": "lift", "kind": "gmm", "dataset": "mh"}, "steps"),
     ({"task": "mars", "kind": "gmm", "dataset": "mh", "steps": 1}, "unknown task 'mars'"),
+    ({"task": "lift", "kind": "gmm", "dataset": "mh", "steps": 1, "lr_min": -1e-4}, "lr_min must be null or a number >= 0"),
+    ({"task": "lift", "kind": "gmm", "dataset": "mh", "steps": 1, "lr": "fast"}, "lr must be null or a number > 0"),
     ("gmm", "expected a mapping"),
 ])
 def test_bad_specs_fail_with_one_clear_error(params, message):

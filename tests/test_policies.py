@@ -251,3 +251,20 @@ def test_callbacks_see_the_averaged_weights_and_training_continues_from_its_own(
         torch.testing.assert_close(a, b)
     with pytest.raises(ValueError, match="ema_decay"):
         fit(build("diffusion"), data, steps=1, ema_decay=1.5)
+
+
+def test_learning_rate_follows_a_cosine_down_to_lr_min(data, monkeypatch):
+    seen = []
+    step = torch.optim.Adam.step
+
+    def spy(self, *args, **kwargs):
+        seen.append(self.param_groups[0]["lr"])
+        return step(self, *args, **kwargs)
+
+    monkeypatch.setattr(torch.optim.Adam, "step", spy)
+    fit(build("mlp"), data, steps=20, lr_min=3e-4)
+    t = np.arange(20)
+    np.testing.assert_allclose(seen, 3e-4 + (3e-3 - 3e-4) * (1 + np.cos(np.pi * t / 20)) / 2, rtol=1e-6)
+    seen.clear()
+    fit(build("mlp"), data, steps=20)  # no lr_min: constant
+    assert seen == [3e-3] * 20

@@ -64,6 +64,7 @@ class BasePolicySpec:
     batch_size: int | None = None  # None: the kind's own default
     lr: float | None = None
     ema_decay: float | None = None  # None: the kind's own (diffusion 0.999, others none)
+    lr_min: float | None = None  # cosine decay of the learning rate down to this (None: constant)
     policy_kwargs: dict = field(default_factory=dict)  # e.g. hidden_sizes
     seed: int = 0
 
@@ -82,6 +83,10 @@ class BasePolicySpec:
                 raise ValueError(f"base policy spec: {name} must be an integer >= 1, got {getattr(self, name)!r}")
         if self.num_demos is not None and (not isinstance(self.num_demos, int) or self.num_demos < 1):
             raise ValueError(f"base policy spec: num_demos must be null or an integer >= 1, got {self.num_demos!r}")
+        if self.lr is not None and not (isinstance(self.lr, (int, float)) and self.lr > 0):
+            raise ValueError(f"base policy spec: lr must be null or a number > 0, got {self.lr!r}")
+        if self.lr_min is not None and not (isinstance(self.lr_min, (int, float)) and self.lr_min >= 0):
+            raise ValueError(f"base policy spec: lr_min must be null or a number >= 0, got {self.lr_min!r}")
 
     @classmethod
     def from_params(cls, name: str, params: dict) -> "BasePolicySpec":
@@ -168,7 +173,8 @@ def train_base_policy(spec: BasePolicySpec, data_dir: str | Path = "data", devic
     data = load_training_data(spec, data_dir)
     policy = spec.build().to(resolve_device(device))
     losses = train_bc(policy, data["obs"], data["actions"], data["episode"], steps=spec.steps,
-                      batch_size=spec.batch_size, lr=spec.lr, ema_decay=spec.ema_decay, seed=spec.seed,
+                      batch_size=spec.batch_size, lr=spec.lr, lr_min=spec.lr_min, ema_decay=spec.ema_decay,
+                      seed=spec.seed,
                       progress=progress,
                       callback=None if callback is None else lambda step: callback(step, policy),
                       callback_every=callback_every)

@@ -63,8 +63,8 @@ def _copy_parameters(source: torch.nn.Module, target: torch.nn.Module) -> None:
 @contextmanager
 def _averaged_weights(learners):
     """Inside the block the members carry their moving-average weights; after it, their own."""
-    saved = [(member, [p.detach().clone() for p in member.parameters()]) for member, _, _, ema in learners if ema]
-    for member, _, _, ema in learners:
+    saved = [(member, [p.detach().clone() for p in member.parameters()]) for member, _, _, ema, _ in learners if ema]
+    for member, _, _, ema, _ in learners:
         if ema is not None:
             _copy_parameters(ema.module, member)
     try:
@@ -79,12 +79,14 @@ def _averaged_weights(learners):
 def train_bc(policy: BasePolicy, obs: np.ndarray, actions: np.ndarray, episode: np.ndarray | None = None,
              steps: int = 5000, batch_size: int | None = None, lr: float | None = None, seed: int = 0,
              progress: bool = True, callback: Callable[[int], None] | None = None,
-             callback_every: int = 1000, ema_decay: float | None = None) -> list[float]:
+             callback_every: int = 1000, ema_decay: float | None = None,
+             lr_min: float | None = None) -> list[float]:
     """Minibatch Adam on ``policy.loss``; returns the loss curve (one value per step).
 
     ``episode`` (the demonstration index of each row) is needed by recurrent policies.
     ``batch_size``, ``lr`` and ``ema_decay`` default to each policy's own (``bc_batch_size``,
-    ``bc_lr``, ``bc_ema_decay``; ``ema_decay=0`` turns the average off).
+    ``bc_lr``, ``bc_ema_decay``; ``ema_decay=0`` turns the average off). With ``lr_min`` the learning rate
+    follows a cosine from ``lr`` down to ``lr_min`` over the ``steps`` (as DPPO pre-trains).
     ``callback(step)`` runs every ``callback_every`` steps with the policy in eval mode,
     e.g. to evaluate rollouts. Random draws inside a loss (diffusion noise) come from
     torch's global generator, seeded with ``seed`` while training and restored afterwards,
@@ -123,7 +125,9 @@ def train_bc(policy: BasePolicy, obs: np.ndarray, actions: np.ndarray, episode: 
         if decay is not None and not 0.0 <= decay <= 1.0:
             raise ValueError(f"train_bc: ema_decay must lie in [0, 1], got {decay}")
         ema = AveragedModel(member, multi_avg_fn=get_ema_multi_avg_fn(decay)) if decay else None
-        learners.append((member, opt, minibatches(obs_t, act_t, starts, member.seq_len, size, seed + i), ema))
+        schedule = None if lr_min is None else torch.optim.lr_scheduler.CosineAnnealingLR(opt, steps, lr_min)
+        learners.append((member, opt, minibatches(obs_t, act_t, starts, member.seq_len, size, seed + i), ema,
+                         schedule))
     policy.set_normalizer(obs)
     losses = []
     with torch.random.fork_rng(devices=[device] if device.type == "cuda" else []):
@@ -132,7 +136,7 @@ def train_bc(policy: BasePolicy, obs: np.ndarray, actions: np.ndarray, episode: 
         for step in progress_bar(iterable=range(1, steps + 1), desc="behaviour cloning", disable=not progress,
                                  mininterval=5.0):
             step_losses = []
-            for member, opt, batches, ema in learners:
+            for member, opt, batches, ema, schedule in learners:
                 loss = member.loss(*next(batches))
                 if not torch.isfinite(loss):
                     name = type(member).__name__
@@ -140,6 +144,8 @@ def train_bc(policy: BasePolicy, obs: np.ndarray, actions: np.ndarray, episode: 
                 opt.zero_grad(set_to_none=True)
                 loss.backward()
                 opt.step()
+                if schedule is not None:
+                    schedule.step()
                 if ema is not None:
                     ema.update_parameters(member)
                 step_losses.append(loss.item())
@@ -150,7 +156,7 @@ def train_bc(policy: BasePolicy, obs: np.ndarray, actions: np.ndarray, episode: 
                     callback(step)
                 policy.train()
         policy.eval()
-        for member, _, _, ema in learners:
+        for member, _, _, ema, _ in learners:
             if ema is not None:
                 _copy_parameters(ema.module, member)
     return losses
