@@ -10,15 +10,16 @@ policies:
   lift-mlp: {task: lift, kind: mlp, dataset: ph, filter_key: train, steps: 1500}
   can-diffusion: {task: can, kind: diffusion, dataset: mh, filter_key: train, steps: 7500, ensemble: 5}
   square-diffusion: {task: square, kind: diffusion, dataset: mh, filter_key: train, steps: 5000, ensemble: 5}
-  # Franka Kitchen: diffusion ensembles on the D4RL-like datasets of notebook 01_kitchen, with DPPO's learning
-  # rate for its gym-suite (D4RL) diffusion policies, 1e-3: on Kitchen Complete one member scored 0.45 at 20k
-  # steps against 0.16 with robomimic's 1e-4 (results/benchmarks/base_policy_sweep_kitchen-complete*.json)
-  kitchen-complete-diffusion: {task: kitchen-complete, kind: diffusion, dataset: complete, steps: 20000, lr: 0.001,
-                               ensemble: 5}
-  kitchen-partial-diffusion: {task: kitchen-partial, kind: diffusion, dataset: partial, steps: 20000, lr: 0.001,
-                              ensemble: 5}
-  kitchen-mixed-diffusion: {task: kitchen-mixed, kind: diffusion, dataset: mixed, steps: 20000, lr: 0.001,
-                            ensemble: 5}
+  # Franka Kitchen: diffusion ensembles on the D4RL-like datasets of notebook 01_kitchen, trained as DPPO trains
+  # its gym-suite (D4RL) diffusion policies: lr 1e-3 with a cosine decay to 1e-4. One member on Kitchen Complete:
+  # 0.56 at 40k steps, against 0.475 at a constant 1e-3 and 0.24 at robomimic's 1e-4
+  # (results/benchmarks/base_policy_sweep_kitchen-complete*.json)
+  kitchen-complete-diffusion: {task: kitchen-complete, kind: diffusion, dataset: complete, steps: 40000, lr: 0.001,
+                               lr_min: 0.0001, ensemble: 5}
+  kitchen-partial-diffusion: {task: kitchen-partial, kind: diffusion, dataset: partial, steps: 40000, lr: 0.001,
+                              lr_min: 0.0001, ensemble: 5}
+  kitchen-mixed-diffusion: {task: kitchen-mixed, kind: diffusion, dataset: mixed, steps: 40000, lr: 0.001,
+                            lr_min: 0.0001, ensemble: 5}
 eval_episodes: 50
 eval_seed: 1
 curve_points: 4
