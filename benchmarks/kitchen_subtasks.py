@@ -1,9 +1,9 @@
 """Where does a Kitchen Complete diffusion base stop? The step at which each sub-task is done, for
 the demonstrations and for the behaviour-cloned policy's rollouts (optionally past the 280-step limit).
 
-    python benchmarks/kitchen_subtasks.py --steps 20000 --episodes 20 --horizon 600 [--lr 1e-3 --data-dir data/paper]
+    python benchmarks/kitchen_subtasks.py --steps 20000 --episodes 20 --horizon 600 [--lr 1e-3 --lr-min 1e-4 --data-dir data/paper]
 
-Trains one diffusion member on ``<data-dir>/kitchen_complete.hdf5`` (the paper profile's spec, one
+Trains one diffusion member on ``<data-dir>/kitchen_complete.hdf5`` (512 x 3, the given steps and lr; one
 thread), plays ``--episodes`` seeded episodes of ``--horizon`` steps and prints, per sub-task, how
 often and at which median step it was done, and the normalized reward within 280 steps and within
 the horizon. A policy that is only slow shows a higher score with the longer horizon.
@@ -28,6 +28,7 @@ p.add_argument("--steps", type=int, default=20000)
 p.add_argument("--episodes", type=int, default=20)
 p.add_argument("--horizon", type=int, default=LIMIT)
 p.add_argument("--lr", type=float, help="behaviour-cloning learning rate (default: the diffusion policy's 1e-4)")
+p.add_argument("--lr-min", type=float, help="cosine decay of the learning rate down to this over --steps")
 p.add_argument("--data-dir", default="data/paper")
 p.add_argument("--out")
 args = p.parse_args()
@@ -82,7 +83,7 @@ def summary(rows: list[dict]) -> dict:
 
 demos = demonstration_steps(Path(args.data_dir) / "kitchen_complete.hdf5")
 spec = BasePolicySpec(task="kitchen-complete", kind="diffusion", dataset="complete", steps=args.steps, lr=args.lr,
-                      ensemble=1)
+                      lr_min=args.lr_min, ensemble=1)
 policy, _ = train_base_policy(spec, data_dir=args.data_dir, progress=False)
 rolls = rollout_steps(policy, args.episodes, args.horizon)
 result = {"args": vars(args), "demonstrations": summary(demos), "policy": summary(rolls),
