@@ -59,7 +59,7 @@ def rollout_steps(policy, episodes: int, horizon: int) -> list[dict]:
     for episode in range(episodes):
         obs, _ = env.reset(seed=1000 + episode)
         policy.reset()
-        when, done = {}, False
+        when = {}
         for t in range(1, horizon + 1):
             obs, _, terminated, truncated, info = env.step(policy.act(obs[None])[0])
             for e in info["tasks_completed"]:
