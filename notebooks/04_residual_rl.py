@@ -29,9 +29,9 @@
 #   policy itself changes, so its share of base actions is 0.
 #
 # A `condition` other than `default` is an ablation: `residual-critic` (the critic sees $a_r$
-# only, Eq. 7), `tau-minimum`, `tau-constant`, `decay-fast`, `decay-slow`, or `long` (the Lift
-# run to 0.95 success). The budgets come from the profile (`params/profile.yaml`) through
-# `params/04_residual_rl.yaml`. Each seed writes `results/<profile>/runs/<cell>/<run_id>.csv`
+# only, Eq. 7), `tau-minimum`, `tau-constant`, `decay-fast`, `decay-slow`, `long` (the Lift
+# run to 0.95 success) or `long-bounded` (the same with the residual bounded, $a_b + 0.1 a_r$).
+# The budgets come from the profile (`params/profile.yaml`) through `params/04_residual_rl.yaml`. Each seed writes `results/<profile>/runs/<cell>/<run_id>.csv`
 # and checkpoints to `runs/<profile>/rl/`, so an interrupted stage resumes where it stopped.
 
 # %% tags=["parameters"]

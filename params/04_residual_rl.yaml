@@ -40,6 +40,10 @@ conditions:
   H-1M: {H: 1000000}
   # the committed Lift result: until success 0.95 (stage long@..., frozen: hours of CPU)
   long: {seeds: [0, 1, 2], total_steps: 300000, eval_every: 10000, eval_episodes: 20, decay_rate: 200000}
+  # the same with the residual bounded as Policy Decorator bounds it (a_b + 0.1 a_r): the unbounded one's
+  # critic overestimates where the residual acts and the runs collapse; bounded, they dip and recover
+  long-bounded: {seeds: [0, 1, 2], total_steps: 200000, eval_every: 10000, eval_episodes: 20, decay_rate: 200000,
+                 sac: {residual_scale: 0.1}}
   # the critic ablation at a budget this machine allows (3 seeds x 5e4 steps; with method rpl, as the paper)
   critic-long: {seeds: [0, 1, 2], total_steps: 50000, eval_every: 5000, eval_episodes: 20}
   critic-long-residual: {seeds: [0, 1, 2], total_steps: 50000, eval_every: 5000, eval_episodes: 20,
