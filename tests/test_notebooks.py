@@ -82,3 +82,27 @@ def test_the_active_profile_overrides_the_params(tmp_path):
     params.write_text("seeds: [0]\nprofiles:\n  qiuck: {seeds: [1]}\n")
     with pytest.raises(SystemExit, match="unknown: qiuck"):
         runner.load_params(params, [], profile)
+
+
+@pytest.mark.parametrize("profile", ["paper", "quick", "smoke"])
+def test_every_cell_and_condition_of_the_params_builds_valid_run_specs(profile):
+    """A typo in a condition of params/04 (an unknown SAC field, a base without a budget) fails here, not hours in."""
+    import yaml
+
+    from uarrl.agent import SACConfig
+    from uarrl.experiments.runs import CELL_SETTINGS, METHOD_SETTINGS, cell_specs
+
+    params = load_runner().load_params(ROOT / "params/04_residual_rl.yaml", [["profile", profile]],
+                                       ROOT / "params/profile.yaml")
+    cells = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["runs"]["foreach"].values()
+    keys = [*CELL_SETTINGS, *METHOD_SETTINGS.values(), "sac_by_base", "horizon"]
+    settings = {k: params[k] for k in keys if k in params}
+    built = 0
+    for cell in cells:
+        for condition in params["conditions"]:
+            for spec in cell_specs(cell["base"], cell["method"], condition, settings):
+                SACConfig(**spec.sac)
+                built += 1
+    assert built >= len(cells) * len(params["conditions"])
+    bounded = cell_specs("lift-gmm", "ours-distance", "long-bounded", settings)
+    assert [s.seed for s in bounded] == [0, 1, 2] and {s.sac["residual_scale"] for s in bounded} == {0.1}
