@@ -14,6 +14,15 @@ ROOT = Path(__file__).resolve().parents[1]
 GENERATED = ("data/", "runs/", "results/", "figures/", "dvc.lock")
 
 
+def load_runner():
+    """scripts/run_notebook.py as a module (its params loading is what every stage reads)."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("run_notebook", ROOT / "scripts" / "run_notebook.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def synthetic(task, lengths, seed=0, states=True):
     """Flat demos as collect_demonstrations returns them; actions[:, 0] is the demo index."""
     rng = np.random.default_rng(seed)

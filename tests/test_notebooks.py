@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+from helpers import load_runner
+
 ROOT = Path(__file__).resolve().parents[1]
 RUNNER = ROOT / "scripts" / "run_notebook.py"
 
@@ -56,14 +58,6 @@ def test_bad_params_fail_with_one_clear_message(tmp_path, content, message):
 def test_missing_params_file(tmp_path):
     result = run_notebook("notebooks/00_quickstart.py", tmp_path / "nope.yaml", tmp_path / "o.ipynb")
     assert result.returncode != 0 and "params file not found" in result.stderr
-
-
-def load_runner():
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("run_notebook", RUNNER)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_the_active_profile_overrides_the_params(tmp_path):

@@ -4,12 +4,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from helpers import synthetic
+from helpers import ROOT, load_runner, synthetic
 from uarrl.datasets import write_robomimic
 from uarrl.datasets.generate_kitchen import generate_kitchen
 from uarrl.experiments.base_policies import BasePolicySpec, train_base_policy
 from uarrl.experiments.layout import Layout
-from uarrl.experiments.runs import COLUMNS, RunSpec, calibrated_threshold, cell_specs, run_experiment, run_experiments
+from uarrl.experiments.runs import (COLUMNS, RunSpec, calibrated_threshold, cell_specs, checkpointed_records,
+                                    run_experiment, run_experiments)
 
 
 @pytest.fixture(scope="module")
@@ -217,3 +218,36 @@ def test_a_stale_checkpoint_is_not_resumed(setup, capsys):
     again = run_experiment(spec, layout, device="cpu", progress=False)
     assert "starting lift-mlp_rpl_stale_s0 over" in capsys.readouterr().out
     pd.testing.assert_frame_equal(again.drop(columns="wall_s"), fresh.drop(columns="wall_s"))
+
+
+def test_the_records_of_a_run_under_way_are_read_from_its_checkpoint(setup):
+    spec = RunSpec(base="lift-mlp", method="rpl", condition="under-way", total_steps=60, eval_every=20,
+                   eval_episodes=1, checkpoint_every=1, horizon=10, sac=SAC)
+    with pytest.raises(FileNotFoundError, match="no checkpoint of lift-mlp_rpl_under-way_s0"):
+        checkpointed_records(spec, setup)
+    final = run_experiment(spec, setup, device="cpu", progress=False)
+    # the last checkpoint came at the last episode's end (step 60), before the final evaluation
+    saved = checkpointed_records(spec, setup)
+    assert saved["step"].tolist() == [0, 20, 40] and final["step"].tolist() == [0, 20, 40, 60]
+    pd.testing.assert_frame_equal(saved, final.iloc[:3])
+
+
+def test_run_progress_reads_finished_runs_and_runs_under_way(setup, tmp_path):
+    import dataclasses
+    import subprocess
+    import sys
+
+    params = load_runner().load_params(ROOT / "params/04_residual_rl.yaml", [["profile", "smoke"]],
+                                       ROOT / "params/profile.yaml")
+    specs = cell_specs("lift-mlp", "rpl", "default", params)
+    for spec in specs:  # a checkpoint at every episode's end
+        run_experiment(dataclasses.replace(spec, checkpoint_every=1), setup, device="cpu", progress=False)
+    csv = setup.runs / specs[1].cell / f"{specs[1].run_id}.csv"
+    csv.unlink()  # seed 1 as if still running: only its checkpoint is there
+    result = subprocess.run([sys.executable, str(ROOT / "scripts/run_progress.py"), "lift-mlp", "rpl", "--profile",
+                             "smoke", "--root", str(setup.root), "--out", str(tmp_path)],
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert "lift-mlp_rpl_s0 (finished" in result.stdout and "lift-mlp_rpl_s1 (under way" in result.stdout
+    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "lift-mlp_rpl_s1.csv"),
+                                  checkpointed_records(specs[1], setup), check_dtype=False)

@@ -40,7 +40,7 @@ from uarrl.envs.kitchen import normalized_score
 from uarrl.experiments.base_policies import BasePolicySpec, file_sha256, load_training_data
 from uarrl.experiments.calibration import make_metric
 from uarrl.experiments.layout import Layout
-from uarrl.io import atomic_path
+from uarrl.io import atomic_path, load_checkpoint
 from uarrl.policies import load_policy
 from uarrl.gating import UncertaintyGate
 from uarrl.schedules import Constant, ExponentialDecay
@@ -251,18 +251,37 @@ def run_experiment(spec: RunSpec, layout: Layout, device: str = "auto", progress
     except CheckpointMismatch as err:
         print(f"{err}: starting {spec.run_id} over")
         records, _ = train(resume=False)
-    frame = pd.DataFrame(records).assign(task=task, base=base_spec.kind, method=spec.method, metric=spec.metric,
-                                         seed=spec.seed, condition=spec.condition, base_policy=spec.base,
-                                         run_id=spec.run_id)
-    if task in KITCHEN_TASKS:
-        frame["score"] = normalized_score(task, frame["return_mean"])
-    frame = frame[COLUMNS + [c for c in frame.columns if c not in COLUMNS]]
+    frame = records_frame(spec, base_spec, records)
     folder = layout.runs / spec.cell
     with atomic_path(folder / f"{spec.run_id}.csv") as tmp:
         frame.to_csv(tmp, index=False)
     with atomic_path(folder / f"{spec.run_id}.json") as tmp:
         Path(tmp).write_text(json.dumps(asdict(spec), indent=2) + "\n")
     return frame
+
+
+def records_frame(spec: RunSpec, base_spec: BasePolicySpec, records: list[dict]) -> pd.DataFrame:
+    """A run's evaluation records as its CSV holds them: :data:`COLUMNS` first, then the rest."""
+    task = base_spec.task
+    frame = pd.DataFrame(records).assign(task=task, base=base_spec.kind, method=spec.method, metric=spec.metric,
+                                         seed=spec.seed, condition=spec.condition, base_policy=spec.base,
+                                         run_id=spec.run_id)
+    if task in KITCHEN_TASKS:
+        frame["score"] = normalized_score(task, frame["return_mean"])
+    return frame[COLUMNS + [c for c in frame.columns if c not in COLUMNS]]
+
+
+def checkpointed_records(spec: RunSpec, layout: Layout) -> pd.DataFrame:
+    """The records a run still under way has saved in its last checkpoint, as its CSV will hold them.
+
+    A long run writes its CSV only when it ends; this is how to read its curve before then (or
+    what an interrupted run had reached)."""
+    path = layout.checkpoints / f"{spec.run_id}.pt"
+    if not path.is_file():
+        raise FileNotFoundError(f"no checkpoint of {spec.run_id} at {path}: the run has not saved one yet")
+    records = load_checkpoint(path, expected_kind="ResidualRun")["records"]
+    base_spec = BasePolicySpec(**load_policy(layout.base_policies / f"{spec.base}.pt").metadata["spec"])
+    return records_frame(spec, base_spec, records)
 
 
 def _worker(args) -> pd.DataFrame:

@@ -1,0 +1,61 @@
+"""Where the runs of a cell stand: each seed's evaluations so far and its steps to the target success.
+
+    python scripts/run_progress.py lift-gmm ours-distance long-bounded --profile paper [--out DIR] [--root DIR]
+
+A finished run is read from its CSV (``results/<profile>/runs/<cell>/``); a run still under way,
+or interrupted, from its last checkpoint (``runs/<profile>/rl/``, saved every ``checkpoint_every``
+env steps), since a run writes its CSV only when it ends. ``--out`` also writes the records of
+each seed found to ``DIR/<run_id>.csv``. The cell's settings come from params/04_residual_rl.yaml.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+from run_notebook import load_params  # noqa: E402
+
+from uarrl.experiments.layout import Layout  # noqa: E402
+from uarrl.experiments.results import read_run, steps_to_target  # noqa: E402
+from uarrl.experiments.runs import checkpointed_records, cell_specs  # noqa: E402
+from uarrl.io import atomic_path  # noqa: E402
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("base")
+    parser.add_argument("method")
+    parser.add_argument("condition", nargs="?", default="default")
+    parser.add_argument("--profile", default=None, help="default: params/profile.yaml's")
+    parser.add_argument("--out", type=Path, default=None)
+    parser.add_argument("--root", type=Path, default=ROOT, help="the workspace holding results/ and runs/")
+    args = parser.parse_args()
+    overrides = [["profile", args.profile]] if args.profile else []
+    params = load_params(ROOT / "params/04_residual_rl.yaml", overrides, ROOT / "params/profile.yaml")
+    layout = Layout(params["profile"], args.root)
+    frames = []
+    for spec in cell_specs(args.base, args.method, args.condition, params):
+        csv = layout.runs / spec.cell / f"{spec.run_id}.csv"
+        try:
+            frame, state = (read_run(csv), "finished") if csv.is_file() else (checkpointed_records(spec, layout),
+                                                                              "under way")
+        except FileNotFoundError as err:
+            print(f"{spec.run_id}: {err}")
+            continue
+        print(f"\n{spec.run_id} ({state}, {frame['step'].iloc[-1]} of {spec.total_steps} steps evaluated)")
+        print(frame[["step", "success_rate", "base_action_fraction", "tau", "wall_s"]]
+              .assign(wall_s=lambda f: (f["wall_s"] / 60).round(1)).rename(columns={"wall_s": "minutes"})
+              .to_string(index=False))
+        frames.append(frame.assign(cell=spec.cell))
+        if args.out is not None:
+            with atomic_path(args.out / f"{spec.run_id}.csv") as tmp:
+                frame.to_csv(tmp, index=False)
+    if not frames:
+        sys.exit(f"no run of cell ({args.base}, {args.method}, {args.condition}) has records yet")
+    target = params["target_success"]
+    print(f"\nfirst evaluation at or above {target}:")
+    print(steps_to_target(pd.concat(frames, ignore_index=True), target).to_string(index=False))
