@@ -84,19 +84,17 @@ def test_every_cell_and_condition_of_the_params_builds_valid_run_specs(profile):
     import yaml
 
     from uarrl.agent import SACConfig
-    from uarrl.experiments.runs import CELL_SETTINGS, METHOD_SETTINGS, cell_specs
+    from uarrl.experiments.runs import cell_specs
 
-    params = load_runner().load_params(ROOT / "params/04_residual_rl.yaml", [["profile", profile]],
-                                       ROOT / "params/profile.yaml")
+    settings = load_runner().load_params(ROOT / "params/04_residual_rl.yaml", [["profile", profile]],
+                                         ROOT / "params/profile.yaml")  # notebook 04's parameters, as it reads them
     cells = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["runs"]["foreach"].values()
-    keys = [*CELL_SETTINGS, *METHOD_SETTINGS.values(), "sac_by_base", "horizon"]
-    settings = {k: params[k] for k in keys if k in params}
     built = 0
     for cell in cells:
-        for condition in params["conditions"]:
+        for condition in settings["conditions"]:
             for spec in cell_specs(cell["base"], cell["method"], condition, settings):
                 SACConfig(**spec.sac)
                 built += 1
-    assert built >= len(cells) * len(params["conditions"])
+    assert built >= len(cells) * len(settings["conditions"])
     bounded = cell_specs("lift-gmm", "ours-distance", "long-bounded", settings)
     assert [s.seed for s in bounded] == [0, 1, 2] and {s.sac["residual_scale"] for s in bounded} == {0.1}
