@@ -5,7 +5,8 @@
 A finished run is read from its CSV (``results/<profile>/runs/<cell>/``); a run still under way,
 or interrupted, from its last checkpoint (``runs/<profile>/rl/``, saved every ``checkpoint_every``
 env steps), since a run writes its CSV only when it ends. ``--out`` also writes the records of
-each seed found to ``DIR/<run_id>.csv``. The cell's settings come from params/04_residual_rl.yaml.
+each seed found to ``DIR/<run_id>.csv`` and the table of steps to the target to
+``DIR/steps_to_target.csv``. The cell's settings come from params/04_residual_rl.yaml.
 """
 
 from __future__ import annotations
@@ -58,4 +59,8 @@ if __name__ == "__main__":
         sys.exit(f"no run of cell ({args.base}, {args.method}, {args.condition}) has records yet")
     target = params["target_success"]
     print(f"\nfirst evaluation at or above {target}:")
-    print(steps_to_target(pd.concat(frames, ignore_index=True), target).to_string(index=False))
+    table = steps_to_target(pd.concat(frames, ignore_index=True), target)
+    print(table.to_string(index=False))
+    if args.out is not None:
+        with atomic_path(args.out / "steps_to_target.csv") as tmp:
+            table.to_csv(tmp, index=False)

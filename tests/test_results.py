@@ -26,6 +26,7 @@ def test_steps_to_target_and_summary(tmp_path):
     assert runs["steps_to_target"].iloc[0] == 200 and np.isnan(runs["steps_to_target"].iloc[1])
     assert runs["minutes_to_target"].iloc[0] == pytest.approx(2.0)
     assert runs["final_success"].tolist() == [1.0, 0.9]
+    assert runs["start_success"].tolist() == [0.8, 0.7] and runs["lowest_success"].tolist() == [0.8, 0.5]
     table = summarize(frame, 0.95)
     row = table.iloc[0]
     assert row["seeds"] == 2 and row["seeds_reaching_0.95"] == 1 and row["mean_steps_to_target"] == 200

@@ -46,7 +46,7 @@ def load_cells(runs_dir: str | Path, cells: list[str]) -> pd.DataFrame:
 
 def steps_to_target(frame: pd.DataFrame, target: float, y: str = "success_rate") -> pd.DataFrame:
     """Per run of ``frame`` (from :func:`load_cells`): the first evaluated step with ``y`` >= target (NaN if never),
-    its wall minutes, the final ``y`` and the budget. ``y`` is a record column: ``success_rate``, or
+    its wall minutes, ``y`` at step 0, its lowest (a residual's early dip shows there) and final value, and the budget. ``y`` is a record column: ``success_rate``, or
     ``score`` (Franka Kitchen's normalized reward); the final column is ``final_success`` or ``final_score``."""
     final = f"final_{measure(y)}"
     if y not in frame.columns:
@@ -58,6 +58,8 @@ def steps_to_target(frame: pd.DataFrame, target: float, y: str = "success_rate")
                      "seed": int(run["seed"].iloc[0]),
                      "steps_to_target": int(hit["step"].iloc[0]) if len(hit) else np.nan,
                      "minutes_to_target": float(hit["wall_s"].iloc[0]) / 60 if len(hit) else np.nan,
+                     f"start_{measure(y)}": float(run[y].iloc[0]),
+                     f"lowest_{measure(y)}": float(run[y].min()),
                      final: float(run[y].iloc[-1]),
                      "budget_steps": int(run["step"].iloc[-1]),
                      "minutes": float(run["wall_s"].iloc[-1]) / 60})
