@@ -39,6 +39,7 @@ base = "lift-gmm"  # a base policy of notebook 02
 method = "ours-distance"  # ours-distance | ours-ensemble | rpl | policy-decorator | ibrl | ibrl-rpl
 condition = "default"  # a key of `conditions`
 seeds = [0, 1]
+only_seeds = None  # e.g. [2]: run only these of the cell's seeds now (a long cell split over sessions)
 total_steps = {"lift-gmm": 4000}  # env steps per run, by base policy
 eval_every = 2000
 eval_episodes = 10
@@ -73,7 +74,7 @@ layout = Layout(profile, root)
 specs = cell_specs(base, method, condition, dict(
     seeds=seeds, total_steps=total_steps, eval_every=eval_every, eval_episodes=eval_episodes,
     decay_rate=decay_rate, checkpoint_every=checkpoint_every, sac=sac, sac_by_base=sac_by_base, conditions=conditions,
-    policy_decorator=policy_decorator, ibrl=ibrl, dppo=dppo, horizon=horizon))
+    policy_decorator=policy_decorator, ibrl=ibrl, dppo=dppo, horizon=horizon), only_seeds)
 cell = specs[0].cell
 settings = ["sac", "ibrl", "dppo"]  # method settings, shown as text
 pd.DataFrame([vars(s) for s in specs]).drop(columns=settings).assign(**{k: str(getattr(specs[0], k)) for k in settings})

@@ -75,6 +75,9 @@ def test_cell_specs_from_params():
     assert critic.cell == "lift-gmm_rpl_residual-critic"
     long = cell_specs("lift-gmm", "rpl", "long", settings)
     assert [(s.seed, s.total_steps) for s in long] == [(3, 500)]
+    assert [s.seed for s in cell_specs("lift-gmm", "rpl", "default", settings, only_seeds=[1])] == [1]
+    with pytest.raises(ValueError, match=r"only_seeds \[0\] must be some of the cell's seeds \[3\]"):
+        cell_specs("lift-gmm", "rpl", "long", settings, only_seeds=[0])
     with pytest.raises(ValueError, match="unknown condition 'slow'"):
         cell_specs("lift-gmm", "rpl", "slow", settings)
     with pytest.raises(ValueError, match="total_steps has no value for base 'can-gmm'"):

@@ -131,7 +131,8 @@ CELL_SETTINGS = ("seeds", "total_steps", "eval_every", "eval_episodes", "decay_r
 METHOD_SETTINGS = {"policy-decorator": "policy_decorator", "ibrl": "ibrl", "ibrl-rpl": "ibrl", "dppo": "dppo"}
 
 
-def cell_specs(base: str, method: str, condition: str, settings: dict) -> list[RunSpec]:
+def cell_specs(base: str, method: str, condition: str, settings: dict,
+               only_seeds: list[int] | None = None) -> list[RunSpec]:
     """The run specs (one per seed) of a cell, from notebook 04's parameters.
 
     ``settings`` holds :data:`CELL_SETTINGS`: ``total_steps`` and ``decay_rate`` map base policy
@@ -143,7 +144,8 @@ def cell_specs(base: str, method: str, condition: str, settings: dict) -> list[R
     ``policy_decorator`` maps ``alpha`` and ``H`` to a value per base policy, ``ibrl`` and
     ``dppo`` hold IBRLConfig and DPPOConfig fields. An optional ``sac_by_base`` maps base
     policy names to SACConfig overrides for their runs (the paper's Kitchen networks and
-    learning rates): ``sac``, then the base's, then the condition's.
+    learning rates): ``sac``, then the base's, then the condition's. ``only_seeds`` keeps those of
+    the cell's seeds (a long cell split over machines or sessions).
     """
     missing = sorted(set(CELL_SETTINGS) - set(settings))
     method, metric = split_method(method)
@@ -156,6 +158,10 @@ def cell_specs(base: str, method: str, condition: str, settings: dict) -> list[R
         raise ValueError(f"unknown condition {condition!r}; the params define {sorted(conditions)}")
     overrides = dict(conditions[condition] or {})
     seeds = overrides.pop("seeds", settings["seeds"])
+    if only_seeds is not None:
+        if not only_seeds or set(only_seeds) - set(seeds):
+            raise ValueError(f"only_seeds {only_seeds} must be some of the cell's seeds {seeds}")
+        seeds = [seed for seed in seeds if seed in only_seeds]
     scale = overrides.pop("decay_scale", 1.0)
     sac = {**settings["sac"], **(settings.get("sac_by_base") or {}).get(base, {}), **overrides.pop("sac", {})}
     ibrl = {**settings.get("ibrl", {}), **overrides.pop("ibrl", {})}
