@@ -30,7 +30,8 @@
 #
 # A `condition` other than `default` is an ablation: `residual-critic` (the critic sees $a_r$
 # only, Eq. 7), `tau-minimum`, `tau-constant`, `decay-fast`, `decay-slow`, `long` (the Lift
-# run to 0.95 success) or `long-bounded` (the same with the residual bounded, $a_b + 0.1 a_r$).
+# run to 0.95 success), `long-bounded` (the same with the residual bounded, $a_b + 0.1 a_r$)
+# or `short` (3 seeds x 2e4 steps: the Kitchen Complete run this machine allows).
 # The budgets come from the profile (`params/profile.yaml`) through `params/04_residual_rl.yaml`. Each seed writes `results/<profile>/runs/<cell>/<run_id>.csv`
 # and checkpoints to `runs/<profile>/rl/`, so an interrupted stage resumes where it stopped.
 

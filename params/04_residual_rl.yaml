@@ -48,6 +48,8 @@ conditions:
   critic-long: {seeds: [0, 1, 2], total_steps: 50000, eval_every: 5000, eval_episodes: 20}
   critic-long-residual: {seeds: [0, 1, 2], total_steps: 50000, eval_every: 5000, eval_episodes: 20,
                          sac: {critic_input: residual}}
+  # Franka Kitchen Complete against its base at a budget this machine allows (3 seeds x 2e4 steps, about an hour)
+  short: {seeds: [0, 1, 2], total_steps: 20000, eval_every: 5000, eval_episodes: 20}
 target_success: 0.95
 horizon: null  # the task's own horizon (robomimic's)
 workers: 2
