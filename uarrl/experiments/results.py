@@ -46,8 +46,9 @@ def load_cells(runs_dir: str | Path, cells: list[str]) -> pd.DataFrame:
 
 def steps_to_target(frame: pd.DataFrame, target: float, y: str = "success_rate") -> pd.DataFrame:
     """Per run of ``frame`` (from :func:`load_cells`): the first evaluated step with ``y`` >= target (NaN if never),
-    its wall minutes, ``y`` at step 0, its lowest (a residual's early dip shows there) and final value, and the budget. ``y`` is a record column: ``success_rate``, or
-    ``score`` (Franka Kitchen's normalized reward); the final column is ``final_success`` or ``final_score``."""
+    its wall minutes, ``y`` at step 0, at its lowest (a residual's early dip shows there) and at the end, and the
+    budget. ``y`` is a record column: ``success_rate``, or ``score`` (Franka Kitchen's normalized reward); the
+    columns are named by :func:`measure` (``start_success``, ``lowest_success``, ``final_success``, or ``..._score``)."""
     final = f"final_{measure(y)}"
     if y not in frame.columns:
         raise ValueError(f"the run records have no {y!r} column (only Franka Kitchen runs record 'score')")
