@@ -49,7 +49,7 @@ def steps_to_target(frame: pd.DataFrame, target: float, y: str = "success_rate")
     its wall minutes, ``y`` at step 0, at its lowest (a residual's early dip shows there) and at the end, and the
     budget. ``y`` is a record column: ``success_rate``, or ``score`` (Franka Kitchen's normalized reward); the
     columns are named by :func:`measure` (``start_success``, ``lowest_success``, ``final_success``, or ``..._score``)."""
-    final = f"final_{measure(y)}"
+    name = measure(y)
     if y not in frame.columns:
         raise ValueError(f"the run records have no {y!r} column (only Franka Kitchen runs record 'score')")
     rows = []
@@ -59,9 +59,9 @@ def steps_to_target(frame: pd.DataFrame, target: float, y: str = "success_rate")
                      "seed": int(run["seed"].iloc[0]),
                      "steps_to_target": int(hit["step"].iloc[0]) if len(hit) else np.nan,
                      "minutes_to_target": float(hit["wall_s"].iloc[0]) / 60 if len(hit) else np.nan,
-                     f"start_{measure(y)}": float(run[y].iloc[0]),
-                     f"lowest_{measure(y)}": float(run[y].min()),
-                     final: float(run[y].iloc[-1]),
+                     f"start_{name}": float(run[y].iloc[0]),
+                     f"lowest_{name}": float(run[y].min()),
+                     f"final_{name}": float(run[y].iloc[-1]),
                      "budget_steps": int(run["step"].iloc[-1]),
                      "minutes": float(run["wall_s"].iloc[-1]) / 60})
     return pd.DataFrame(rows)
@@ -87,14 +87,12 @@ def summarize(frame: pd.DataFrame, target: float, y: str = "success_rate") -> pd
     how many seeds reached ``target`` and their mean steps to it (see :func:`steps_to_target`)."""
     name = measure(y)
     runs = steps_to_target(frame, target, y)
-    first = frame.sort_values("step").groupby("run_id").first()
     rows = []
     for cell, group in runs.groupby("cell", sort=False):
-        start = first[first["cell"] == cell][y]
         reached = group["steps_to_target"].dropna()
         final = group[f"final_{name}"]
         rows.append({"cell": cell, "seeds": len(group), "budget_steps": int(group["budget_steps"].max()),
-                     f"start_{name}": float(start.mean()), f"final_{name}": float(final.mean()),
+                     f"start_{name}": float(group[f"start_{name}"].mean()), f"final_{name}": float(final.mean()),
                      "final_min": float(final.min()), "final_max": float(final.max()),
                      f"seeds_reaching_{target:g}": len(reached),
                      "mean_steps_to_target": float(reached.mean()) if len(reached) else np.nan,
