@@ -64,6 +64,15 @@ def test_resume_with_other_settings_fails_clearly(base_policy, distance, tmp_pat
         short_run(base_policy, distance, tmp_path, total=600, sac=other)
 
 
+def test_resume_under_another_device_setting_continues_the_run(base_policy, distance, tmp_path):
+    # device is where a run learns, not what: a checkpoint of device="cpu" resumes under "auto"
+    full = short_run(base_policy, distance, total=600)
+    short_run(base_policy, distance, tmp_path, total=300)
+    auto = SACConfig(hidden_sizes=(32, 32), batch_size=32, learning_starts=100, device="auto")
+    resumed = short_run(base_policy, distance, tmp_path, total=600, sac=auto)
+    np.testing.assert_equal(outcomes(resumed), outcomes(full))
+
+
 def test_corrupt_checkpoint_fails_clearly(base_policy, distance, tmp_path):
     (tmp_path / "run.pt").write_bytes(b"not a checkpoint")
     with pytest.raises(ValueError, match="corrupt"):

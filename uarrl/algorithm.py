@@ -265,7 +265,9 @@ def fingerprint_of(agent, cfg: RunConfig, switch) -> dict:
     """Settings a resumed run must share with the run that wrote the checkpoint."""
     run_cfg = {k: v for k, v in asdict(cfg).items()
                if k not in ("total_steps", "checkpoint_path") and not k.startswith("progress")}
-    return {"agent": type(agent).__name__, "config": asdict(agent.cfg), "run": run_cfg, "switch": repr(switch)}
+    # the device is where, not what, a run learns: a CPU checkpoint resumes on a GPU ("auto" or "cuda")
+    agent_cfg = {k: v for k, v in asdict(agent.cfg).items() if k != "device"}
+    return {"agent": type(agent).__name__, "config": agent_cfg, "run": run_cfg, "switch": repr(switch)}
 
 
 def save_run(path: Path, fingerprint, step, episode, records, stats, agent, buffer, wall_s) -> None:
