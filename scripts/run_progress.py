@@ -6,7 +6,8 @@ A finished run is read from its CSV (``results/<profile>/runs/<cell>/``); a run 
 or interrupted, from its last checkpoint (``runs/<profile>/rl/``, saved every ``checkpoint_every``
 env steps), since a run writes its CSV only when it ends. ``--out`` also writes the records of
 each seed found to ``DIR/<run_id>.csv`` and the table of steps to the target to
-``DIR/steps_to_target.csv``. The cell's settings come from params/04_residual_rl.yaml.
+``DIR/<cell>_steps_to_target.csv`` (one folder can gather the cells of an ablation). The cell's
+settings come from params/04_residual_rl.yaml.
 """
 
 from __future__ import annotations
@@ -62,5 +63,5 @@ if __name__ == "__main__":
     table = steps_to_target(pd.concat(frames, ignore_index=True), target)
     print(table.to_string(index=False))
     if args.out is not None:
-        with atomic_path(args.out / "steps_to_target.csv") as tmp:
+        with atomic_path(args.out / f"{frames[0]['cell'].iloc[0]}_steps_to_target.csv") as tmp:
             table.to_csv(tmp, index=False)

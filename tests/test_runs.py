@@ -254,7 +254,7 @@ def test_run_progress_reads_finished_runs_and_runs_under_way(setup, tmp_path):
     assert "lift-mlp_rpl_s0 (finished" in result.stdout and "lift-mlp_rpl_s1 (under way" in result.stdout
     pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "lift-mlp_rpl_s1.csv"),
                                   checkpointed_records(specs[1], setup), check_dtype=False)
-    table = pd.read_csv(tmp_path / "steps_to_target.csv")
+    table = pd.read_csv(tmp_path / f"{specs[0].cell}_steps_to_target.csv")
     assert table["seed"].tolist() == [0, 1]
     # the last evaluated step: the end for the finished seed, the last checkpoint's for the other
     assert table["budget_steps"].tolist() == [specs[0].total_steps,
