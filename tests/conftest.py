@@ -1,6 +1,13 @@
-import numpy as np
-import pytest
-import torch
+import os
+
+# Two test workers share two cores: one OpenMP thread per process, the notebooks' kernels (which
+# inherit this) included. Two-thread torch processes beside each other ran a smoke run notebook
+# in 34 s against 21 s with one thread each.
+os.environ["OMP_NUM_THREADS"] = "1"
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+import torch  # noqa: E402
 
 from uarrl.envs import make_demonstrations
 from uarrl.policies import GaussianMLPPolicy, train_bc
