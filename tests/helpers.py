@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from uarrl.envs.manipulation import obs_dim
 
@@ -41,14 +42,45 @@ def synthetic(task, lengths, seed=0, states=True):
     return demos
 
 
+def _env():
+    """This interpreter first on PATH (DVC stages call `python`)."""
+    return {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}", "DVC_NO_ANALYTICS": "1"}
+
+
 def sh(*args, cwd, check=True):
-    """Run a command with this interpreter first on PATH (DVC stages call `python`)."""
-    path = f"{Path(sys.executable).parent}:{os.environ['PATH']}"
-    result = subprocess.run(args, cwd=cwd, capture_output=True, text=True,
-                            env={**os.environ, "PATH": path, "DVC_NO_ANALYTICS": "1"})
+    """Run a command in the tests' environment (`_env`)."""
+    result = subprocess.run(args, cwd=cwd, capture_output=True, text=True, env=_env())
     if check:
         assert result.returncode == 0, f"{' '.join(args)} failed:\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}"
     return result
+
+
+def run_stages(project, stages):
+    """`dvc repro` of independent `stages` of `project` (the run cells), two at a time.
+
+    DVC runs one stage at a time in a project, so every other cell runs in a copy of the project
+    at the same time; then their outputs (as the copy's dvc.lock lists them) move into `project`,
+    and `dvc commit` records them there as if `dvc repro` had run them in place."""
+    spare = Path(f"{project}-spare")
+    shutil.copytree(project, spare, symlinks=True)
+    here, there = stages[::2], stages[1::2]
+    with open(spare / "repro.log", "w") as log:
+        other = subprocess.Popen(["dvc", "repro", *there], cwd=spare, stdout=log, stderr=subprocess.STDOUT,
+                                 env=_env())
+        sh("dvc", "repro", *here, cwd=project)
+        other.wait()
+    assert other.returncode == 0, f"dvc repro in {spare} failed:\n{(spare / 'repro.log').read_text()[-3000:]}"
+    lock = yaml.safe_load((spare / "dvc.lock").read_text())["stages"]
+    for stage in there:
+        for out in lock[stage]["outs"]:
+            source, target = spare / out["path"], project / out["path"]
+            if source.is_dir():
+                shutil.copytree(source, target, dirs_exist_ok=True)
+            else:
+                target.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(source, target)
+    sh("dvc", "commit", "--force", *there, cwd=project)
+    shutil.rmtree(spare)
 
 
 def smoke_project(dest, *targets):

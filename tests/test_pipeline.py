@@ -3,22 +3,32 @@
 A copy of the project (as a fresh clone has it: no data, runs, results or figures) runs every
 stage that the figures need; then the figure notebook must refuse broken run records. Franka
 Kitchen's chain is independent of it and has its own project (test_pipeline_kitchen.py), so the
-two run on the two test workers at once.
+two run on the two test workers at once; robosuite's run cells, most of its minutes, run two at
+a time (`run_stages`).
 """
 
 import json
+import re
 import shutil
 import sys
 
 import pandas as pd
 import pytest
+import yaml
 
-from helpers import sh, smoke_project
+from helpers import run_stages, sh, smoke_project
+
+FIGURES = ("figures", "critic_ablation", "threshold_ablations")
 
 
 @pytest.fixture(scope="module")
 def project(tmp_path_factory):
-    return smoke_project(tmp_path_factory.mktemp("project"), "figures", "critic_ablation", "threshold_ablations")
+    project = smoke_project(tmp_path_factory.mktemp("project"), "calibration_robosuite")
+    cells = yaml.safe_load((project / "dvc.yaml").read_text())["stages"]["runs"]["foreach"]
+    run_stages(project, [f"runs@{key}" for key, cell in cells.items() if not cell["base"].startswith("kitchen")])
+    ran = re.findall(r"Running stage '([^']+)'", sh("dvc", "repro", *FIGURES, cwd=project).stdout)
+    assert sorted(ran) == sorted(FIGURES)  # every cell found up to date, those of the copy included
+    return project
 
 
 def test_smoke_pipeline_trains_and_calibrates_every_base_policy(project):
@@ -54,8 +64,8 @@ def test_smoke_pipeline_draws_every_figure(project):
     decorator = pd.read_csv(project / "results" / "smoke" / "runs" / "lift-gmm_policy-decorator"
                             / "lift-gmm_policy-decorator_s0.csv")
     assert decorator["learner_success_rate"].between(0, 1).all()  # its own evaluation protocol too
-    status = sh("dvc", "status", "figures", cwd=project).stdout
-    assert "up to date" in status
+    status = sh("dvc", "status", *FIGURES, cwd=project).stdout
+    assert "up to date" in status  # the cells run in the project's copy are committed as if run here
 
 
 @pytest.mark.parametrize("damage, message", [
