@@ -1,8 +1,8 @@
 import os
 
-# Two test workers share two cores: one OpenMP thread per process, the notebooks' kernels (which
-# inherit this) included. Two-thread torch processes beside each other ran a smoke run notebook
-# in 34 s against 21 s with one thread each.
+# Two test workers share two cores: one OpenMP thread per process (torch here and in every
+# notebook kernel, which inherits it). Beside two busy processes a smoke run notebook took 34 s
+# with torch's default two threads, 21 s with one.
 os.environ["OMP_NUM_THREADS"] = "1"
 
 import numpy as np  # noqa: E402
@@ -12,8 +12,6 @@ import torch  # noqa: E402
 from uarrl.envs import make_demonstrations
 from uarrl.policies import GaussianMLPPolicy, train_bc
 from uarrl.uncertainty import DistanceToData
-
-torch.set_num_threads(1)
 
 
 @pytest.fixture(scope="session")
