@@ -2,6 +2,7 @@
 
 import os
 import shutil
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -66,9 +67,14 @@ def run_stages(project, stages):
     here, there = stages[::2], stages[1::2]
     with open(spare / "repro.log", "w") as log:
         other = subprocess.Popen(["dvc", "repro", *there], cwd=spare, stdout=log, stderr=subprocess.STDOUT,
-                                 env=_env())
-        sh("dvc", "repro", *here, cwd=project)
-        other.wait()
+                                 env=_env(), start_new_session=True)
+        try:
+            sh("dvc", "repro", *here, cwd=project)
+        except BaseException:  # a failure here must not leave the copy's repro (and its kernels) busy
+            os.killpg(other.pid, signal.SIGKILL)
+            raise
+        finally:
+            other.wait()
     assert other.returncode == 0, f"dvc repro in {spare} failed:\n{(spare / 'repro.log').read_text()[-3000:]}"
     lock = yaml.safe_load((spare / "dvc.lock").read_text())["stages"]
     for stage in there:
