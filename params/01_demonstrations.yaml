@@ -5,5 +5,5 @@ num_mh: 300
 seed: 0
 workers: 2
 profiles:
-  quick: {num_ph: 40, num_mh: 60}
+  quick: {num_ph: 30, num_mh: 36}  # MH: 6 per operator
   smoke: {num_ph: 2, num_mh: 6}

@@ -27,20 +27,20 @@ curve_episodes: 10
 workers: 2
 device: auto
 profiles:
-  quick:  # a fifth to a third of the steps (GMM training dominates the quick pipeline)
+  quick:  # a sixth to a tenth of the steps (GMM training dominates the quick pipeline)
     policies:
-      lift-gmm: {steps: 600}
-      can-gmm: {steps: 1200}
-      square-gmm: {steps: 1200}
-      lift-mlp: {steps: 1000}
-      can-diffusion: {steps: 2000, ensemble: 3}
-      square-diffusion: {steps: 2000, ensemble: 3}
+      lift-gmm: {steps: 400}
+      can-gmm: {steps: 800}
+      square-gmm: {steps: 800}
+      lift-mlp: {steps: 600}
+      can-diffusion: {steps: 1500, ensemble: 2}
+      square-diffusion: {steps: 1500, ensemble: 2}
       # kitchen: every env step samples 20 denoising passes per member (ensemble variance: all of them),
       # so the quick kitchen policies are narrower and pairs: 12 kitchen stages must fit the hour
       kitchen-complete-diffusion: {steps: 1000, ensemble: 2, policy_kwargs: {hidden_sizes: [256, 256, 256]}}
       kitchen-partial-diffusion: {steps: 1000, ensemble: 2, policy_kwargs: {hidden_sizes: [256, 256, 256]}}
       kitchen-mixed-diffusion: {steps: 1000, ensemble: 2, policy_kwargs: {hidden_sizes: [256, 256, 256]}}
-    eval_episodes: 10  # the quick table is a pipeline check: its intervals are wide
+    eval_episodes: 6  # the quick table is a pipeline check: its intervals are wide
     curve_points: 0  # no success-during-training curve: the final evaluation is what the runs use
   smoke:
     policies:

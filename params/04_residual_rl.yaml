@@ -55,16 +55,16 @@ horizon: null  # the task's own horizon (robomimic's)
 workers: 2
 device: auto
 profiles:
-  quick:  # the paper's settings for 1000 steps, updates from step 250, 2 seeds: a pipeline check, not the paper's curves
+  quick:  # the paper's settings for 500 steps, updates from step 125, 2 seeds: a pipeline check, not the paper's curves
     seeds: [0, 1]
-    total_steps: {lift-gmm: 1000, can-gmm: 1000, square-gmm: 1000, lift-mlp: 1000, can-diffusion: 1000,
-                  square-diffusion: 1000, kitchen-complete-diffusion: 1000, kitchen-partial-diffusion: 1000,
-                  kitchen-mixed-diffusion: 1000}  # 41 cells must fit the hour: evaluations are most of a cell
-    eval_every: 1000  # evaluated at the start and the end only
-    eval_episodes: 3  # 6 episodes per point over the 2 seeds (4 took the pipeline to 60.5 min)
-    sac: {learning_starts: 250}
-    ibrl: {hidden_sizes: [256, 256], learning_starts: 250}  # 1024-wide ensembles are GPU-sized
-    dppo: {n_steps: 500}  # two PPO updates in 1000 steps
+    total_steps: {lift-gmm: 500, can-gmm: 500, square-gmm: 500, lift-mlp: 500, can-diffusion: 500,
+                  square-diffusion: 500, kitchen-complete-diffusion: 500, kitchen-partial-diffusion: 500,
+                  kitchen-mixed-diffusion: 500}  # 41 cells must fit the hour: evaluations are most of a cell
+    eval_every: 500  # evaluated at the start and the end only
+    eval_episodes: 2  # 4 episodes per point over the 2 seeds (1000 steps and 3 episodes took the pipeline to 72 min)
+    sac: {learning_starts: 125}
+    ibrl: {hidden_sizes: [256, 256], learning_starts: 125}  # 1024-wide ensembles are GPU-sized
+    dppo: {n_steps: 250}  # two PPO updates in 500 steps
   smoke:
     seeds: [0, 1]
     total_steps: {lift-gmm: 40, can-gmm: 40, square-gmm: 40, lift-mlp: 40, can-diffusion: 40, square-diffusion: 40,
