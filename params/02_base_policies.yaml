@@ -27,7 +27,7 @@ curve_episodes: 10
 workers: 2
 device: auto
 profiles:
-  quick:  # a sixth to a tenth of the steps (GMM training dominates the quick pipeline)
+  quick:  # a sixth to two fifths of the steps (GMM training dominates the quick base policies)
     policies:
       lift-gmm: {steps: 400}
       can-gmm: {steps: 800}
