@@ -49,7 +49,9 @@ if __name__ == "__main__":
             print(f"{spec.run_id}: {err}")
             continue
         print(f"\n{spec.run_id} ({state}, {frame['step'].iloc[-1]} of {spec.total_steps} steps evaluated)")
-        print(frame[["step", "success_rate", "base_action_fraction", "tau", "wall_s"]]
+        columns = ["step", "success_rate", *(["score"] if "score" in frame else []),  # Kitchen's normalized reward
+                   "base_action_fraction", "tau", "wall_s"]
+        print(frame[columns]
               .assign(wall_s=lambda f: (f["wall_s"] / 60).round(1)).rename(columns={"wall_s": "minutes"})
               .to_string(index=False))
         frames.append(frame.assign(cell=spec.cell))
