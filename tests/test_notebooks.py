@@ -84,6 +84,8 @@ def test_every_cell_and_condition_of_the_params_builds_valid_run_specs(profile):
     import yaml
 
     from uarrl.agent import SACConfig
+    from uarrl.baselines.dppo import DPPOConfig
+    from uarrl.baselines.ibrl import IBRLConfig
     from uarrl.experiments.runs import cell_specs
 
     settings = load_runner().load_params(ROOT / "params/04_residual_rl.yaml", [["profile", profile]],
@@ -94,7 +96,13 @@ def test_every_cell_and_condition_of_the_params_builds_valid_run_specs(profile):
         for condition in settings["conditions"]:
             for spec in cell_specs(cell["base"], cell["method"], condition, settings):
                 SACConfig(**spec.sac)
+                if spec.method in ("ibrl", "ibrl-rpl"):
+                    IBRLConfig(**spec.ibrl)
+                if spec.method == "dppo":
+                    DPPOConfig(**spec.dppo)
                 built += 1
     assert built >= len(cells) * len(settings["conditions"])
     bounded = cell_specs("lift-gmm", "ours-distance", "long-bounded", settings)
     assert [s.seed for s in bounded] == [0, 1, 2] and {s.sac["residual_scale"] for s in bounded} == {0.1}
+    ibrl = cell_specs("lift-gmm", "ibrl", "baselines-short", settings)
+    assert [s.seed for s in ibrl] == [0, 1, 2] and {tuple(s.ibrl["hidden_sizes"]) for s in ibrl} == {(256, 256)}
