@@ -1,10 +1,12 @@
 """ResidualSAC updates per second next to a bare SAC update of the same sizes, in one run.
 
-    python benchmarks/bench_updates.py [--obs 23 --act 7 --hidden 256 --batch 256 --threads 1 2]
+    python benchmarks/bench_updates.py [--obs 23 --act 7 --hidden 256 --batch 256 --threads 1 2 --ibrl 256 1024]
 
 The bare update is the textbook SAC step (twin critics, tanh-Gaussian actor, automatic
 temperature) written inline with the same layers and optimiser, so the difference is the cost
-of ResidualSAC itself: the a_b + a_r critic input, clipping and the NaN checks.
+of ResidualSAC itself: the a_b + a_r critic input, clipping and the NaN checks. ``--ibrl``
+also times IBRL's update (5 LayerNorm critics, TD3 actor) at those widths: IBRL's own 1024
+and the 256 the CPU runs use.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from uarrl.agent import ResidualSAC, SACConfig, mlp
+from uarrl.baselines.ibrl import IBRL, IBRLConfig
 
 
 def batch_of(obs_dim, act_dim, batch, device):
@@ -101,6 +104,7 @@ def main():
     p.add_argument("--hidden", type=int, default=256)
     p.add_argument("--batch", type=int, default=256)
     p.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    p.add_argument("--ibrl", type=int, nargs="*", default=[256, 1024], help="IBRL widths to time")
     p.add_argument("--seconds", type=float, default=10.0)
     p.add_argument("--device", default="auto")
     p.add_argument("--out", type=Path, default=Path("results/benchmarks/updates.json"))
@@ -121,6 +125,10 @@ def main():
                      "residual_sac_updates_per_s": round(max(residual), 1),
                      "bare_sac_updates_per_s": round(max(baseline), 1),
                      "ratio": round(max(residual) / max(baseline), 3)})
+        for hidden in args.ibrl:
+            ibrl = IBRL(args.obs, args.act, IBRLConfig(hidden_sizes=(hidden,) * 2, batch_size=args.batch,
+                                                      device=args.device))
+            rows[-1][f"ibrl_{hidden}_updates_per_s"] = round(rate(lambda: ibrl.update(b), args.seconds / 2), 1)
         print(rows[-1], flush=True)
     result = {"sizes": vars(args) | {"out": str(args.out)}, "machine": platform.processor() or platform.machine(),
               "torch": torch.__version__, "rows": rows}
