@@ -51,7 +51,7 @@ conditions:
   # Franka Kitchen Complete against its base at a budget this machine allows (3 seeds x 2e4 steps, about an hour)
   short: {seeds: [0, 1, 2], total_steps: 20000, eval_every: 5000, eval_episodes: 20}
   # the baselines on Lift at a budget this machine allows (3 seeds x 3e4 steps); IBRL's networks 256 wide, as in the
-  # quick profile: its 1024-wide five-critic ensemble makes 5 updates/s on a CPU core, against 37 at 256
+  # quick profile: its 1024-wide five-critic update runs 4.9 times a second on a CPU core, against 39 at 256
   baselines-short: {seeds: [0, 1, 2], total_steps: 30000, eval_every: 5000, eval_episodes: 20,
                     ibrl: {hidden_sizes: [256, 256]}}
 target_success: 0.95
