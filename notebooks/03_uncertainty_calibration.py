@@ -51,6 +51,7 @@ import seaborn as sns
 from uarrl.evaluation import load_rollouts
 from uarrl.experiments.base_policies import BasePolicySpec, held_out_demos, load_training_data
 from uarrl.experiments.layout import Layout
+from uarrl.experiments.results import write_rows
 from uarrl.experiments.calibration import (PAPER_U, along_episodes, make_metric, separation,
                                            threshold_from_rollouts)
 from uarrl.io import atomic_path
@@ -74,8 +75,7 @@ for folder in (figures, layout.calibrations):
 # %%
 summaries = {n: json.loads((results / "base_policies" / f"{n}.json").read_text()) for n in policies}
 base_table = pd.DataFrame([s["row"] for s in summaries.values()], index=list(summaries))
-with atomic_path(results / f"base_policies_{family}.csv") as tmp:
-    base_table.to_csv(tmp, index=False)
+write_rows(results / f"base_policies_{family}.csv", base_table, key=["task", "policy"])
 kitchen = base_table["task"].str.startswith("kitchen")
 shown = pd.DataFrame({
     "value": np.where(kitchen, base_table.get("score"), base_table["success"]).astype(float),
@@ -179,8 +179,7 @@ fig.savefig(figures / f"uncertainty_calibration_{family}.png", dpi=100)
 table[["policy", "metric", "U", "paper_U", "median_U_heldout", "median_U_success", "median_U_failure", "paper_decay", "auroc_states", "auroc_episodes", "base_fraction_at_U"]]
 
 # %%
-with atomic_path(results / f"calibration_{family}.csv") as tmp:
-    table.to_csv(tmp, index=False, float_format="%.6g")
+write_rows(results / f"calibration_{family}.csv", table, key=["policy", "metric"])  # other policies' rows stay
 for name in policies:  # one file per base policy: its runs depend on it alone
     U = {m: float(t) for (n, m), (_, _, t, _) in measured.items() if n == name}
     with atomic_path(layout.calibration(name)) as tmp:

@@ -52,8 +52,10 @@ conditions:
   short: {seeds: [0, 1, 2], total_steps: 20000, eval_every: 5000, eval_episodes: 20}
   # the baselines on Lift at a budget this machine allows (3 seeds x 3e4 steps); IBRL's networks 256 wide, as in the
   # quick profile: its 1024-wide five-critic update runs 4.9 times a second on a CPU core, against 39 at 256
-  baselines-short: {seeds: [0, 1, 2], total_steps: 30000, eval_every: 5000, eval_episodes: 20,
-                    ibrl: {hidden_sizes: [256, 256]}}
+  baselines-short: &baselines_short {seeds: [0, 1, 2], total_steps: 30000, eval_every: 5000, eval_episodes: 20,
+                                     ibrl: {hidden_sizes: [256, 256]}}
+  # ours and RPL beside them with the residual bounded (a_b + 0.1 a_r), as their rows in Lift's table (long-bounded)
+  baselines-short-bounded: {<<: *baselines_short, sac: {residual_scale: 0.1}}
 target_success: 0.95
 horizon: null  # the task's own horizon (robomimic's)
 workers: 2

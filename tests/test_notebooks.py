@@ -106,3 +106,5 @@ def test_every_cell_and_condition_of_the_params_builds_valid_run_specs(profile):
     assert [s.seed for s in bounded] == [0, 1, 2] and {s.sac["residual_scale"] for s in bounded} == {0.1}
     ibrl = cell_specs("lift-gmm", "ibrl", "baselines-short", settings)
     assert [s.seed for s in ibrl] == [0, 1, 2] and {tuple(s.ibrl["hidden_sizes"]) for s in ibrl} == {(256, 256)}
+    can = cell_specs("can-gmm", "rpl", "baselines-short-bounded", settings)
+    assert [(s.seed, s.total_steps, s.sac["residual_scale"]) for s in can] == [(0, 30000, 0.1), (1, 30000, 0.1), (2, 30000, 0.1)]

@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from uarrl.experiments.results import REQUIRED, load_cells, steps_to_target, summarize
+from uarrl.experiments.results import REQUIRED, load_cells, steps_to_target, summarize, write_rows
 from uarrl.plotting import learning_curves, save_figure, stamp
 
 
@@ -80,3 +80,17 @@ def test_figure_is_saved_as_png_and_pdf_with_its_stamp(tmp_path):
     assert [p.name for p in paths] == ["curve.png", "curve.pdf"]
     assert paths[0].read_bytes()[:4] == b"\x89PNG" and paths[1].read_bytes()[:4] == b"%PDF"
     assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == ["curve.pdf", "curve.png"]  # no temp files left
+
+
+def test_write_rows_replaces_its_keys_in_place_and_keeps_the_rest(tmp_path):
+    path = tmp_path / "calibration.csv"
+    rows = lambda policies, u: pd.DataFrame({"policy": policies, "metric": "distance", "U": u})
+    write_rows(path, rows(["lift-gmm", "can-gmm", "square-gmm"], [1.0, 2.0, 3.0]), key=["policy", "metric"])
+    table = write_rows(path, rows(["can-gmm", "can-diffusion"], [20.0, 5.0]), key=["policy", "metric"])
+    assert table["policy"].tolist() == ["lift-gmm", "can-gmm", "square-gmm", "can-diffusion"]
+    assert table["U"].tolist() == [1.0, 20.0, 3.0, 5.0]
+    pd.testing.assert_frame_equal(pd.read_csv(path), table, check_dtype=False)
+    pd.DataFrame({"name": ["x"]}).to_csv(path, index=False)
+    with pytest.raises(ValueError, match=r"calibration.csv has no column \['policy', 'metric'\]"):
+        write_rows(path, rows(["can-gmm"], [1.0]), key=["policy", "metric"])
+    assert pd.read_csv(path)["name"].tolist() == ["x"]  # the foreign table is left as it was

@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 
 from uarrl.experiments.runs import COLUMNS
+from uarrl.io import atomic_path
 
 REQUIRED = COLUMNS + ["condition", "run_id", "wall_s"]
 
@@ -98,3 +99,26 @@ def summarize(frame: pd.DataFrame, target: float, y: str = "success_rate") -> pd
                      "mean_steps_to_target": float(reached.mean()) if len(reached) else np.nan,
                      "minutes_per_run": float(group["minutes"].mean())})
     return pd.DataFrame(rows)
+
+
+def write_rows(path: str | Path, rows: pd.DataFrame, key: list[str]) -> pd.DataFrame:
+    """Write ``rows`` into the CSV table at ``path``, replacing the old rows with the same ``key``.
+
+    A notebook run on some base policies updates their rows in place and keeps the others'
+    (``dvc repro`` removes its outputs first, so there the table is exactly ``rows``). The file
+    is replaced atomically; returns the table written.
+    """
+    path = Path(path)
+    if path.exists():
+        old = pd.read_csv(path)
+        if missing := [k for k in key if k not in old.columns]:
+            raise ValueError(f"{path} has no column {missing}: not this table; move it away and rerun")
+        ids = lambda frame: list(frame[key].astype(str).itertuples(index=False, name=None))
+        new = set(ids(rows))
+        order = {k: i for i, k in enumerate(dict.fromkeys(ids(old) + ids(rows)))}  # new keys last
+        table = pd.concat([old[[k not in new for k in ids(old)]], rows], ignore_index=True)
+        position = [order[k] for k in ids(table)]
+        rows = table.iloc[sorted(range(len(table)), key=position.__getitem__)].reset_index(drop=True)
+    with atomic_path(path) as tmp:
+        rows.to_csv(tmp, index=False, float_format="%.6g")
+    return rows
