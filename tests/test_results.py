@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from uarrl.experiments.results import REQUIRED, load_cells, steps_to_target, summarize, write_rows
+from uarrl.experiments.results import REQUIRED, compare_at, load_cells, step_label, steps_to_target, summarize, write_rows
 from uarrl.plotting import learning_curves, save_figure, stamp
 
 
@@ -94,3 +94,19 @@ def test_write_rows_replaces_its_keys_in_place_and_keeps_the_rest(tmp_path):
     with pytest.raises(ValueError, match=r"calibration.csv has no column \['policy', 'metric'\]"):
         write_rows(path, rows(["can-gmm"], [1.0]), key=["policy", "metric"])
     assert pd.read_csv(path)["name"].tolist() == ["x"]  # the foreign table is left as it was
+
+
+def test_compare_at_the_common_evaluations(tmp_path):
+    write_cell(tmp_path, "a", [[0.8, 0.6, 0.9], [0.6, 0.2, 0.5]])  # steps 0, 100, 200
+    write_cell(tmp_path, "b", [[0.5, 0.5, 0.5], [0.5, 1.0, 0.0]])
+    frame = load_cells(tmp_path, ["b", "a"])
+    table = compare_at(frame, [0, 200])  # step 100 left out
+    assert table.index.tolist() == ["b", "a"]
+    assert table.columns.tolist() == ["seeds", "step 0", "mean at 0, 2e2", "lowest, mean of seeds", "2e2", "2e2 per seed"]
+    row = table.loc["a"]
+    assert row["seeds"] == 2 and row["step 0"] == pytest.approx(0.7) and row["2e2"] == pytest.approx(0.7)
+    assert row["mean at 0, 2e2"] == pytest.approx((0.85 + 0.55) / 2) and row["lowest, mean of seeds"] == pytest.approx(0.65)
+    assert row["2e2 per seed"] == "0.90 / 0.50" and table.loc["b", "lowest, mean of seeds"] == pytest.approx(0.25)
+    with pytest.raises(ValueError, match=r"cells \['a', 'b'\] have no evaluation at steps \[200\]"):
+        compare_at(frame[frame["step"] < 200], [200])
+    assert [step_label(s) for s in (0, 5000, 15000, 300000)] == ["0", "5e3", "1.5e4", "3e5"]

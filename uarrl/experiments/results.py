@@ -101,6 +101,32 @@ def summarize(frame: pd.DataFrame, target: float, y: str = "success_rate") -> pd
     return pd.DataFrame(rows)
 
 
+def step_label(step: int) -> str:
+    """A step count as the tables write it: 0, 5e3, 1.5e4, 3e5."""
+    if step == 0:
+        return "0"
+    mantissa, exponent = f"{step:.1e}".split("e")
+    return f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}"
+
+
+def compare_at(frame: pd.DataFrame, steps: list[int], y: str = "success_rate") -> pd.DataFrame:
+    """Per cell, on its evaluations at ``steps`` (those every compared cell made): seeds, ``y`` at
+    the first and the last of them (mean of seeds, and per seed at the last), each seed's mean over
+    them and its lowest (both averaged over seeds). Cells in the order they first appear."""
+    at = frame[frame["step"].isin(steps)]
+    if missing := sorted(set(frame["cell"]) - set(at["cell"])):
+        raise ValueError(f"cells {missing} have no evaluation at steps {steps}")
+    runs = at.groupby(["cell", "seed"], sort=False)[y]
+    first, last = (at[at["step"] == s].groupby("cell", sort=False)[y] for s in (min(steps), max(steps)))
+    labels = [step_label(s) for s in steps]
+    return pd.DataFrame({"seeds": runs.mean().groupby("cell", sort=False).size(),
+                         f"step {labels[0]}": first.mean(),
+                         f"mean at {', '.join(labels)}": runs.mean().groupby("cell", sort=False).mean(),
+                         "lowest, mean of seeds": runs.min().groupby("cell", sort=False).mean(),
+                         labels[-1]: last.mean(),
+                         f"{labels[-1]} per seed": last.agg(lambda v: " / ".join(f"{x:.2f}" for x in v))})
+
+
 def write_rows(path: str | Path, rows: pd.DataFrame, key: list[str]) -> pd.DataFrame:
     """Write ``rows`` into the CSV table at ``path``, replacing the old rows with the same ``key``.
 
