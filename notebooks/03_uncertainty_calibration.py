@@ -50,10 +50,10 @@ import seaborn as sns
 
 from uarrl.evaluation import load_rollouts
 from uarrl.experiments.base_policies import BasePolicySpec, held_out_demos, load_training_data
-from uarrl.experiments.layout import Layout
-from uarrl.experiments.results import write_rows
 from uarrl.experiments.calibration import (PAPER_U, along_episodes, make_metric, separation,
                                            threshold_from_rollouts)
+from uarrl.experiments.layout import Layout
+from uarrl.experiments.results import write_rows
 from uarrl.io import atomic_path
 from uarrl.policies import Ensemble, load_policy
 
