@@ -141,10 +141,9 @@ def write_rows(path: str | Path, rows: pd.DataFrame, key: list[str]) -> pd.DataF
             raise ValueError(f"{path} has no column {missing}: not this table; move it away and rerun")
         ids = lambda frame: list(frame[key].astype(str).itertuples(index=False, name=None))
         new = set(ids(rows))
-        order = {k: i for i, k in enumerate(dict.fromkeys(ids(old) + ids(rows)))}  # new keys last
+        rank = {k: i for i, k in enumerate(dict.fromkeys(ids(old) + ids(rows)))}  # old keys in place, new last
         table = pd.concat([old[[k not in new for k in ids(old)]], rows], ignore_index=True)
-        position = [order[k] for k in ids(table)]
-        rows = table.iloc[sorted(range(len(table)), key=position.__getitem__)].reset_index(drop=True)
+        rows = table.iloc[np.argsort([rank[k] for k in ids(table)], kind="stable")].reset_index(drop=True)
     with atomic_path(path) as tmp:
         rows.to_csv(tmp, index=False, float_format="%.6g")
     return rows
