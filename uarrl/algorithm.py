@@ -208,7 +208,8 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
         about = switch.describe(at_step)
         records.append({"step": at_step, **result, **about, "episodes": episode, **stats.summary(),
                         "wall_s": wall()})
-        bar.set_postfix(success=result["success_rate"], **{k: f"{v:.3g}" for k, v in about.items()}, refresh=False)
+        shown = {k: f"{v:.3g}" for k, v in about.items() if not math.isnan(v)}  # Policy Decorator has no tau
+        bar.set_postfix(success=result["success_rate"], **shown, refresh=False)
 
     bar = progress_bar(total=cfg.total_steps, initial=step, desc=cfg.progress_desc, disable=not cfg.progress,
                        mininterval=cfg.progress_mininterval, position=cfg.progress_position)
