@@ -257,6 +257,9 @@ stages:
       kitchen-complete-diffusion_ours-distance: {base: kitchen-complete-diffusion, method: ours-distance, condition: default}
       kitchen-complete-diffusion_ours-ensemble: {base: kitchen-complete-diffusion, method: ours-ensemble, condition: default}
       kitchen-complete-diffusion_rpl: {base: kitchen-complete-diffusion, method: rpl, condition: default}
+      kitchen-complete-diffusion_policy-decorator: {base: kitchen-complete-diffusion, method: policy-decorator, condition: default}
+      kitchen-complete-diffusion_ibrl: {base: kitchen-complete-diffusion, method: ibrl, condition: default}
+      kitchen-complete-diffusion_dppo: {base: kitchen-complete-diffusion, method: dppo, condition: default}
       kitchen-partial-diffusion_ours-distance: {base: kitchen-partial-diffusion, method: ours-distance, condition: default}
       kitchen-partial-diffusion_ours-ensemble: {base: kitchen-partial-diffusion, method: ours-ensemble, condition: default}
       kitchen-mixed-diffusion_ours-distance: {base: kitchen-mixed-diffusion, method: ours-distance, condition: default}
@@ -406,6 +409,9 @@ stages:
       - results/${profile}/runs/kitchen-complete-diffusion_ours-distance
       - results/${profile}/runs/kitchen-complete-diffusion_ours-ensemble
       - results/${profile}/runs/kitchen-complete-diffusion_rpl
+      - results/${profile}/runs/kitchen-complete-diffusion_policy-decorator
+      - results/${profile}/runs/kitchen-complete-diffusion_ibrl
+      - results/${profile}/runs/kitchen-complete-diffusion_dppo
       - results/${profile}/runs/kitchen-partial-diffusion_ours-distance
       - results/${profile}/runs/kitchen-partial-diffusion_ours-ensemble
       - results/${profile}/runs/kitchen-mixed-diffusion_ours-distance

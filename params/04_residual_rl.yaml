@@ -19,9 +19,11 @@ sac_by_base:  # the paper's Kitchen networks and learning rates (Appendix C, Tab
   kitchen-partial-diffusion: *kitchen_sac
   kitchen-mixed-diffusion: *kitchen_sac
 policy_decorator:  # residual bound alpha and horizon H of progressive exploration, from the paper's Appendix D grid
-  alpha: {lift-gmm: 0.1, can-gmm: 0.1, square-gmm: 0.05, lift-mlp: 0.1, can-diffusion: 0.2, square-diffusion: 0.05}
+  # (Kitchen Complete, where the paper names no winner of its grid alpha {0.1, 0.2, 0.3} x H {400k, 600k}: the first)
+  alpha: {lift-gmm: 0.1, can-gmm: 0.1, square-gmm: 0.05, lift-mlp: 0.1, can-diffusion: 0.2, square-diffusion: 0.05,
+          kitchen-complete-diffusion: 0.1}
   H: {lift-gmm: 400000, can-gmm: 600000, square-gmm: 750000, lift-mlp: 400000, can-diffusion: 400000,
-      square-diffusion: 500000}
+      square-diffusion: 500000, kitchen-complete-diffusion: 400000}
 ibrl: {}  # uarrl.baselines.ibrl.IBRLConfig defaults: IBRL's (1024-wide, 5 critics, beta 10)
 dppo: {}  # uarrl.baselines.dppo.DPPOConfig defaults: DPPO's robomimic state settings
 conditions:
@@ -34,6 +36,7 @@ conditions:
   # the rest of Appendix D's Policy Decorator grid (run a cell with -p condition alpha-0.05 ...)
   alpha-0.05: {alpha: 0.05}
   alpha-0.2: {alpha: 0.2}
+  alpha-0.3: {alpha: 0.3}
   alpha-0.5: {alpha: 0.5}
   H-600k: {H: 600000}
   H-800k: {H: 800000}
@@ -65,7 +68,7 @@ profiles:
     seeds: [0, 1]
     total_steps: {lift-gmm: 500, can-gmm: 500, square-gmm: 500, lift-mlp: 500, can-diffusion: 500,
                   square-diffusion: 500, kitchen-complete-diffusion: 500, kitchen-partial-diffusion: 500,
-                  kitchen-mixed-diffusion: 500}  # 41 cells must fit the hour: evaluations are most of a cell
+                  kitchen-mixed-diffusion: 500}  # 44 cells must fit the hour: evaluations are most of a cell
     eval_every: 500  # evaluated at the start and the end only
     eval_episodes: 2  # 4 episodes per point over the 2 seeds (1000 steps and 3 episodes took the pipeline to 72 min)
     sac: {learning_starts: 125}
@@ -84,7 +87,7 @@ profiles:
     sac_by_base: {kitchen-complete-diffusion: {hidden_sizes: [16, 16]}, kitchen-partial-diffusion: {hidden_sizes: [16, 16]},
                   kitchen-mixed-diffusion: {hidden_sizes: [16, 16]}}
     policy_decorator: {H: {lift-gmm: 40, can-gmm: 40, square-gmm: 40, lift-mlp: 40, can-diffusion: 40,
-                           square-diffusion: 40}}
+                           square-diffusion: 40, kitchen-complete-diffusion: 40}}
     ibrl: {learning_starts: 10, batch_size: 8, hidden_sizes: [16, 16]}
     dppo: {n_steps: 10, minibatch_size: 8, update_epochs: 1, critic_warmup_updates: 1, critic_hidden_sizes: [16]}
     horizon: 25  # short episodes: the pipeline's tests are about plumbing, not learning

@@ -34,7 +34,7 @@ def test_smoke_pipeline_runs_and_draws_franka_kitchen(project):
         assert (figures / f"{name}.png").stat().st_size > 0 and (figures / f"{name}.pdf").stat().st_size > 0
     summary = pd.read_csv(project / "results" / "smoke" / "kitchen_summary.csv")
     assert sorted(summary["cell"]) == sorted(
-        [f"kitchen-complete-diffusion_{m}" for m in ("ours-distance", "ours-ensemble", "rpl")]
+        [f"kitchen-complete-diffusion_{m}" for m in ("ours-distance", "ours-ensemble", "rpl", "policy-decorator", "ibrl", "dppo")]
         + [f"kitchen-{d}-diffusion_ours-{m}" for d in ("partial", "mixed") for m in ("distance", "ensemble")])
     assert (summary["seeds"] == 2).all() and (summary["budget_steps"] == 40).all()
     assert summary["final_score"].between(0, 1).all()
