@@ -37,6 +37,7 @@ eval_seed = 1
 curve_points = 0  # rollout evaluations during training (evenly spaced), of curve_episodes each
 curve_episodes = 10
 workers = 2  # evaluation worker processes
+horizon = None  # None: the task's own episode length; the smoke profile shortens the evaluation
 device = "auto"
 profile = "quick"  # budget profile (params/profile.yaml): its folders hold every file
 root = ".."  # the project root, seen from notebooks/
@@ -85,7 +86,8 @@ curve, eval_time = [], []
 
 def during(step, policy):
     t0 = time.perf_counter()
-    records = rollouts(spec.task, policy, episodes=curve_episodes, seed=eval_seed + 1, workers=workers, progress=False)
+    records = rollouts(spec.task, policy, episodes=curve_episodes, seed=eval_seed + 1, workers=workers, progress=False,
+                       horizon=horizon)
     curve.append({"step": step, "success": float(np.mean([r["success"] for r in records]))})
     eval_time.append(time.perf_counter() - t0)
 
@@ -109,7 +111,7 @@ print(f"trained in {train_s:.0f} s on {policy.metadata['demos']} demonstrations 
 # %%
 start = time.perf_counter()
 records = rollouts(spec.task, policy, episodes=eval_episodes, seed=eval_seed, workers=workers, record_obs=True,
-                   desc=f"{name} evaluation")
+                   desc=f"{name} evaluation", horizon=horizon)
 save_rollouts(checkpoints / f"{name}_rollouts.npz", records)
 wins = sum(r["success"] for r in records)
 low, high = success_interval(wins, eval_episodes)

@@ -54,5 +54,6 @@ profiles:
       kitchen-partial-diffusion: {steps: 4, ensemble: 2, policy_kwargs: {hidden_sizes: [8]}}
       kitchen-mixed-diffusion: {steps: 4, ensemble: 2, policy_kwargs: {hidden_sizes: [8]}}
     eval_episodes: 2
+    horizon: 40  # plumbing only: 40-step evaluation episodes instead of the task's hundreds
     curve_points: 0
     workers: 1

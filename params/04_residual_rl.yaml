@@ -90,5 +90,5 @@ profiles:
                            square-diffusion: 40, kitchen-complete-diffusion: 40}}
     ibrl: {learning_starts: 10, batch_size: 8, hidden_sizes: [16, 16]}
     dppo: {n_steps: 10, minibatch_size: 8, update_epochs: 1, critic_warmup_updates: 1, critic_hidden_sizes: [16]}
-    horizon: 25  # short episodes: the pipeline's tests are about plumbing, not learning
+    horizon: 10  # short episodes: the pipeline's tests are about plumbing, not learning
     workers: 1  # 40-step runs: spawning a process per seed would cost more than it saves

@@ -23,12 +23,17 @@ import sys
 import tempfile
 from pathlib import Path
 
-import jupytext
-import nbformat
-import papermill
-import yaml
+# nbformat validates notebooks with jsonschema, whose import builds the grammar of an optional
+# IRI format checker (rfc3987_syntax, ~1.5 s of a run's ~5 s of overhead); no notebook field
+# is an IRI, so every stage skips it. Marked absent, jsonschema leaves that one format unchecked.
+sys.modules.setdefault("rfc3987_syntax", None)
 
-from uarrl.experiments.layout import PROFILES
+import jupytext  # noqa: E402
+import nbformat  # noqa: E402
+import papermill  # noqa: E402
+import yaml  # noqa: E402
+
+from uarrl.experiments.layout import PROFILES  # noqa: E402
 
 
 def read_yaml(path: Path) -> dict:

@@ -77,6 +77,15 @@ def test_rollouts_agree_with_serial_evaluate_on_resets(base_policy):
     assert 0.0 <= evaluate(env, base_policy, episodes=3, seed=0)["success_rate"] <= 1.0
 
 
+def test_rollouts_horizon_cuts_the_episodes_short(base_policy):
+    full = rollouts("point-gap", base_policy, episodes=4, seed=0, workers=1, record_obs=True, progress=False)
+    short = rollouts("point-gap", base_policy, episodes=4, seed=0, workers=2, record_obs=True, progress=False,
+                     horizon=5)
+    assert max(r["steps"] for r in full) > 5 and all(r["steps"] <= 5 for r in short)
+    for a, b in zip(full, short):  # the same episodes, only shorter
+        np.testing.assert_array_equal(a["obs"][:len(b["obs"])], b["obs"])
+
+
 def test_rollouts_reject_bad_counts(base_policy):
     with pytest.raises(ValueError, match="episodes >= 1"):
         rollouts("point-gap", base_policy, episodes=0, progress=False)

@@ -33,10 +33,11 @@ def setup(tmp_path_factory):
 
 
 SAC = {"learning_starts": 20, "batch_size": 16, "hidden_sizes": [8]}
+HORIZON = 10  # the runner's plumbing, not learning: Lift's own 300-step evaluations would be most of the time
 
 
 def run(layout, **kwargs):
-    spec = RunSpec(base="lift-mlp", total_steps=60, eval_every=60, eval_episodes=1, sac=SAC, **kwargs)
+    spec = RunSpec(base="lift-mlp", total_steps=60, eval_every=60, eval_episodes=1, sac=SAC, horizon=HORIZON, **kwargs)
     return spec, run_experiment(spec, layout, device="cpu", progress=False)
 
 
@@ -178,7 +179,7 @@ def test_dppo_runs_through_the_runner_on_a_diffusion_base_only(setup):
 
 def test_parallel_workers_run_every_seed(setup):
     specs = [RunSpec(base="lift-mlp", method="rpl", seed=s, total_steps=30, eval_every=30, eval_episodes=1,
-                     sac=SAC, condition="parallel") for s in (0, 1)]
+                     sac=SAC, condition="parallel", horizon=HORIZON) for s in (0, 1)]
     frame = run_experiments(specs, setup, workers=2, device="cpu", progress=False)
     assert sorted(frame["run_id"].unique()) == ["lift-mlp_rpl_parallel_s0", "lift-mlp_rpl_parallel_s1"]
     assert len(list((setup.runs / "lift-mlp_rpl_parallel").glob("*.csv"))) == 2
@@ -210,7 +211,7 @@ def test_bad_specs_and_missing_calibration(setup, tmp_path):
 def test_a_stale_checkpoint_is_not_resumed(setup, capsys):
     layout = Layout("smoke", setup.root)
     spec = RunSpec(base="lift-mlp", method="rpl", condition="stale", total_steps=30, eval_every=30,
-                   eval_episodes=1, checkpoint_every=1, sac=SAC)
+                   eval_episodes=1, checkpoint_every=1, horizon=HORIZON, sac=SAC)
     path = layout.checkpoints / f"{spec.run_id}.pt"
     path.parent.mkdir(parents=True, exist_ok=True)
     fresh = run_experiment(spec, layout, device="cpu", progress=False)
@@ -225,7 +226,7 @@ def test_a_stale_checkpoint_is_not_resumed(setup, capsys):
 
 def test_the_records_of_a_run_under_way_are_read_from_its_checkpoint(setup):
     spec = RunSpec(base="lift-mlp", method="rpl", condition="under-way", total_steps=60, eval_every=20,
-                   eval_episodes=1, checkpoint_every=1, horizon=10, sac=SAC)
+                   eval_episodes=1, checkpoint_every=1, horizon=HORIZON, sac=SAC)
     with pytest.raises(FileNotFoundError, match="no checkpoint of lift-mlp_rpl_under-way_s0"):
         checkpointed_records(spec, setup)
     final = run_experiment(spec, setup, device="cpu", progress=False)

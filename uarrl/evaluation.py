@@ -21,11 +21,11 @@ from uarrl.utils import progress_bar
 _worker: dict = {}  # inside a worker process: its env and policy
 
 
-def _init_worker(task: str, policy) -> None:
+def _init_worker(task: str, policy, horizon: int | None) -> None:
     from uarrl.envs import make
 
     torch.set_num_threads(1)  # one core per worker process
-    _worker.update(env=make(task), policy=policy)
+    _worker.update(env=make(task, horizon), policy=policy)
 
 
 def _play(job: tuple[int, int, bool]) -> dict:
@@ -37,12 +37,14 @@ def _play(job: tuple[int, int, bool]) -> dict:
 
 
 def rollouts(task: str, policy, episodes: int = 50, seed: int = 0, workers: int = 2,
-             record_obs: bool = False, progress: bool = True, desc: str = "evaluation") -> list[dict]:
+             record_obs: bool = False, progress: bool = True, desc: str = "evaluation",
+             horizon: int | None = None) -> list[dict]:
     """Play ``episodes`` seeded episodes of ``policy`` alone on ``task``, one record each.
 
     Each record has ``episode, success, return, steps, base_steps`` (and ``obs``, the visited
     states, with ``record_obs``). The policy is copied to the CPU for the workers; with
-    ``workers=1`` the episodes run in this process.
+    ``workers=1`` the episodes run in this process. ``horizon`` (None: the task's own) cuts
+    episodes short, for the smoke profile's plumbing checks.
     """
     if episodes < 1 or workers < 1:
         raise ValueError(f"rollouts needs episodes >= 1 and workers >= 1, got {episodes} and {workers}")
@@ -51,13 +53,13 @@ def rollouts(task: str, policy, episodes: int = 50, seed: int = 0, workers: int 
     bar = dict(total=episodes, desc=desc, disable=not progress, mininterval=5.0)
     if workers == 1:
         threads = torch.get_num_threads()
-        _init_worker(task, policy)
+        _init_worker(task, policy, horizon)
         try:
             return list(progress_bar(iterable=map(_play, jobs), **bar))
         finally:
             _worker.pop("env").close()
             torch.set_num_threads(threads)
-    with mp.get_context("spawn").Pool(workers, initializer=_init_worker, initargs=(task, policy)) as pool:
+    with mp.get_context("spawn").Pool(workers, initializer=_init_worker, initargs=(task, policy, horizon)) as pool:
         return list(progress_bar(iterable=pool.imap(_play, jobs), **bar))
 
 
