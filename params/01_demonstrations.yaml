@@ -6,4 +6,4 @@ seed: 0
 workers: 2
 profiles:
   quick: {num_ph: 30, num_mh: 36}  # MH: 6 per operator
-  smoke: {num_ph: 2, num_mh: 6}
+  smoke: {num_ph: 2, num_mh: 6, workers: 1}  # 8 episodes: two worker processes would cost more than they save

@@ -60,8 +60,10 @@ def run_stages(project, stages):
     """`dvc repro` of independent `stages` of `project` (the run cells), two at a time.
 
     DVC runs one stage at a time in a project, so every other cell runs in a copy of the project
-    at the same time; then their outputs (as the copy's dvc.lock lists them) move into `project`,
-    and `dvc commit` records them there as if `dvc repro` had run them in place."""
+    at the same time; then their outputs (as the copy's dvc.lock lists them), their cached files
+    and their dvc.lock entries move into `project`, as if `dvc repro` had run them in place.
+    (`dvc commit` would record them too, but it parses the whole dvc.yaml and dvc.lock again for
+    every stage: 6 s a stage, 100 s on the 2-core machine for these 17.)"""
     spare = Path(f"{project}-spare")
     shutil.copytree(project, spare, symlinks=True)
     here, there = stages[::2], stages[1::2]
@@ -85,7 +87,11 @@ def run_stages(project, stages):
             else:
                 target.parent.mkdir(parents=True, exist_ok=True)
                 shutil.copy2(source, target)
-    sh("dvc", "commit", "--force", *there, cwd=project)
+    shutil.copytree(spare / ".dvc" / "cache", project / ".dvc" / "cache", dirs_exist_ok=True,
+                    copy_function=lambda src, dst: Path(dst).exists() or shutil.copy2(src, dst))  # read-only files
+    ours = yaml.safe_load((project / "dvc.lock").read_text())
+    ours["stages"].update({stage: lock[stage] for stage in there})
+    (project / "dvc.lock").write_text(yaml.safe_dump(ours, sort_keys=False))
     shutil.rmtree(spare)
 
 
