@@ -24,8 +24,9 @@ import tempfile
 from pathlib import Path
 
 # nbformat validates notebooks with jsonschema, whose import builds the grammar of an optional
-# IRI format checker (rfc3987_syntax, ~1.5 s of a run's ~5 s of overhead); no notebook field
-# is an IRI, so every stage skips it. Marked absent, jsonschema leaves that one format unchecked.
+# IRI format checker (rfc3987_syntax: 2 s of the 4 s a trivial notebook took to run); no
+# notebook field is an IRI, so every stage skips it. Marked absent, jsonschema leaves that one
+# format unchecked.
 sys.modules.setdefault("rfc3987_syntax", None)
 
 import jupytext  # noqa: E402
