@@ -72,10 +72,12 @@ def generate(task: str, kind: str, num_demos: int, path: str | Path, seed: int =
     """
     jobs = plan(task, kind, num_demos, seed)
     start = time.perf_counter()
-    with mp.get_context("spawn").Pool(workers) as pool:
-        results = list(progress_bar(iterable=pool.imap(_collect, jobs), total=len(jobs),
-                                    desc=f"{task}-{kind} demonstrations", disable=not progress,
-                                    mininterval=5.0))
+    bar = dict(total=len(jobs), desc=f"{task}-{kind} demonstrations", disable=not progress, mininterval=5.0)
+    if workers == 1:  # in this process: a spawned worker would import robosuite again (~3 s)
+        results = list(progress_bar(iterable=map(_collect, jobs), **bar))
+    else:
+        with mp.get_context("spawn").Pool(workers) as pool:
+            results = list(progress_bar(iterable=pool.imap(_collect, jobs), **bar))
     demos, operators, attempts = _stitch(results), [], {}
     for job, result in zip(jobs, results):
         operators += [job.operator] * job.num_demos
