@@ -279,10 +279,30 @@ stages:
         - uarrl/experiments/runs.py
         - runs/${profile}/base_policies/${item.base}.pt
         - results/${profile}/calibration/${item.base}.json
+      # the cell's own values only: an edit of another base's or condition's reruns just those cells,
+      # and dvc.lock stays small (DVC rewrites all of it after every stage; a whole params file per
+      # cell made it 0.4 MB, 4 s a stage)
       params:
         - params/profile.yaml:
             - profile
         - params/04_residual_rl.yaml:
+            - seeds
+            - total_steps.${item.base}
+            - eval_every
+            - eval_episodes
+            - decay_rate.${item.base}
+            - checkpoint_every
+            - horizon
+            - sac
+            - sac_by_base
+            - policy_decorator
+            - ibrl
+            - dppo
+            - conditions.${item.condition}
+            - target_success
+            - workers
+            - device
+            - profiles.${profile}
       outs:
         - runs/${profile}/notebooks/04_${key}.ipynb
         - results/${profile}/runs/${key}:

@@ -64,11 +64,10 @@ horizon: null  # the task's own horizon (robomimic's)
 workers: 2
 device: auto
 profiles:
+  paper: {}  # the values above
   quick:  # the paper's settings for 500 steps, updates from step 125, 2 seeds: a pipeline check, not the paper's curves
     seeds: [0, 1]
-    total_steps: {lift-gmm: 500, can-gmm: 500, square-gmm: 500, lift-mlp: 500, can-diffusion: 500,
-                  square-diffusion: 500, kitchen-complete-diffusion: 500, kitchen-partial-diffusion: 500,
-                  kitchen-mixed-diffusion: 500}  # 44 cells must fit the hour: evaluations are most of a cell
+    total_steps: 500  # every base (44 cells must fit the hour: evaluations are most of a cell)
     eval_every: 500  # evaluated at the start and the end only
     eval_episodes: 2  # 4 episodes per point over the 2 seeds (1000 steps and 3 episodes took the pipeline to 72 min)
     sac: {learning_starts: 125}
@@ -76,18 +75,14 @@ profiles:
     dppo: {n_steps: 250}  # two PPO updates in 500 steps
   smoke:
     seeds: [0, 1]
-    total_steps: {lift-gmm: 40, can-gmm: 40, square-gmm: 40, lift-mlp: 40, can-diffusion: 40, square-diffusion: 40,
-                  kitchen-complete-diffusion: 40, kitchen-partial-diffusion: 40, kitchen-mixed-diffusion: 40}
+    total_steps: 40  # every base; so are decay_rate and H
     eval_every: 20
     eval_episodes: 1
-    decay_rate: {lift-gmm: 20, can-gmm: 20, square-gmm: 20, lift-mlp: 20, can-diffusion: {distance: 20, ensemble: 20},
-                 square-diffusion: {distance: 20, ensemble: 20}, kitchen-complete-diffusion: 20,
-                 kitchen-partial-diffusion: 20, kitchen-mixed-diffusion: 20}
+    decay_rate: 20
     sac: {learning_starts: 10, batch_size: 8, hidden_sizes: [16, 16]}
     sac_by_base: {kitchen-complete-diffusion: {hidden_sizes: [16, 16]}, kitchen-partial-diffusion: {hidden_sizes: [16, 16]},
                   kitchen-mixed-diffusion: {hidden_sizes: [16, 16]}}
-    policy_decorator: {H: {lift-gmm: 40, can-gmm: 40, square-gmm: 40, lift-mlp: 40, can-diffusion: 40,
-                           square-diffusion: 40, kitchen-complete-diffusion: 40}}
+    policy_decorator: {H: 40}
     ibrl: {learning_starts: 10, batch_size: 8, hidden_sizes: [16, 16]}
     dppo: {n_steps: 10, minibatch_size: 8, update_epochs: 1, critic_warmup_updates: 1, critic_hidden_sizes: [16]}
     horizon: 10  # short episodes: the pipeline's tests are about plumbing, not learning

@@ -108,3 +108,20 @@ def test_every_cell_and_condition_of_the_params_builds_valid_run_specs(profile):
     assert [s.seed for s in ibrl] == [0, 1, 2] and {tuple(s.ibrl["hidden_sizes"]) for s in ibrl} == {(256, 256)}
     can = cell_specs("can-gmm", "rpl", "baselines-short-bounded", settings)
     assert [(s.seed, s.total_steps, s.sac["residual_scale"]) for s in can] == [(0, 30000, 0.1), (1, 30000, 0.1), (2, 30000, 0.1)]
+
+
+def test_the_run_cells_track_every_value_of_their_params_file():
+    """dvc.yaml lists the params keys a run cell reads (its own base's and condition's only); a key
+    added to params/04 but not listed there would not rerun the cells when edited."""
+    import yaml
+
+    from uarrl.experiments.layout import PROFILES
+
+    stage = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["runs"]["do"]
+    tracked = next(entry["params/04_residual_rl.yaml"] for entry in stage["params"]
+                   if "params/04_residual_rl.yaml" in entry)
+    params = yaml.safe_load((ROOT / "params/04_residual_rl.yaml").read_text())
+    assert sorted({key.split(".")[0] for key in tracked}) == sorted(params)
+    assert {"total_steps.${item.base}", "decay_rate.${item.base}", "conditions.${item.condition}",
+            "profiles.${profile}"} <= set(tracked)
+    assert sorted(params["profiles"]) == sorted(PROFILES)  # DVC refuses a stage whose profiles.<active> is missing

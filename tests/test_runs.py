@@ -83,6 +83,8 @@ def test_cell_specs_from_params():
         cell_specs("lift-gmm", "rpl", "slow", settings)
     with pytest.raises(ValueError, match="total_steps has no value for base 'can-gmm'"):
         cell_specs("can-gmm", "rpl", "default", settings)
+    one = cell_specs("can-gmm", "ours-distance", "default", {**settings, "total_steps": 70, "decay_rate": 30})
+    assert (one[0].total_steps, one[0].decay_rate) == (70, 30)  # a number: the same for every base
     with pytest.raises(ValueError, match=r"missing \['sac'\]"):
         cell_specs("lift-gmm", "rpl", "default", {k: v for k, v in settings.items() if k != "sac"})
 

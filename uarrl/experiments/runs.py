@@ -137,11 +137,12 @@ def cell_specs(base: str, method: str, condition: str, settings: dict,
 
     ``settings`` holds :data:`CELL_SETTINGS`: ``total_steps`` and ``decay_rate`` map base policy
     names to values (a budget per task; a decay rate may also map metric names to values, as
-    the paper's Table 3 does for the diffusion policies); an optional ``horizon`` shortens the
+    the paper's Table 3 does for the diffusion policies) or are one number for every base (the
+    small profiles); an optional ``horizon`` shortens the
     episodes (the smoke profile); ``conditions`` maps condition names to overrides of
     RunSpec fields, of ``seeds``, ``sac`` and ``ibrl`` (merged) or ``decay_scale`` (multiplies
     the decay rate). A baseline's own settings (:data:`METHOD_SETTINGS`) are needed only for it:
-    ``policy_decorator`` maps ``alpha`` and ``H`` to a value per base policy, ``ibrl`` and
+    ``policy_decorator`` maps ``alpha`` and ``H`` to a value per base policy (or one), ``ibrl`` and
     ``dppo`` hold IBRLConfig and DPPOConfig fields. An optional ``sac_by_base`` maps base
     policy names to SACConfig overrides for their runs (the paper's Kitchen networks and
     learning rates): ``sac``, then the base's, then the condition's. ``only_seeds`` keeps those of
@@ -167,7 +168,9 @@ def cell_specs(base: str, method: str, condition: str, settings: dict,
     ibrl = {**settings.get("ibrl", {}), **overrides.pop("ibrl", {})}
     dppo_settings = {**settings.get("dppo", {}), **overrides.pop("dppo", {})}
 
-    def for_base(table: dict, name: str):
+    def for_base(table, name: str):
+        if not isinstance(table, dict):  # one value for every base
+            return table
         if base not in table:
             raise ValueError(f"run settings: {name} has no value for base {base!r}; it has {sorted(table)}")
         return table[base]
