@@ -56,49 +56,43 @@ def sh(*args, cwd, check=True):
     return result
 
 
-def run_stages(project, stages, streams=3):
-    """`dvc repro` of independent `stages` of `project` (the run cells), `streams` at a time.
+def run_stages(project, stages):
+    """`dvc repro` of independent `stages` of `project` (the run cells), two at a time.
 
-    DVC runs one stage at a time in a project, so all but every `streams`-th cell run in copies of
-    the project at the same time; then their outputs (as each copy's dvc.lock lists them), their
-    cached files and their dvc.lock entries move into `project`, as if `dvc repro` had run them in
-    place. (`dvc commit` would record them too, but it parses the whole dvc.yaml and dvc.lock again
-    for every stage: 6 s a stage.) Three streams, not two: the other test worker shares the cores,
-    and a third stream takes the cores it leaves idle (kernel start and imports are most of a cell)."""
-    spares = [Path(f"{project}-spare{i}") for i in range(1, streams)]
-    for spare in spares:
-        shutil.copytree(project, spare, symlinks=True)
-    others = []
-    try:
-        for i, spare in enumerate(spares, start=1):
-            with open(spare / "repro.log", "w") as log:
-                others.append(subprocess.Popen(["dvc", "repro", *stages[i::streams]], cwd=spare, stdout=log,
-                                               stderr=subprocess.STDOUT, env=_env(), start_new_session=True))
-        sh("dvc", "repro", *stages[::streams], cwd=project)
-    except BaseException:  # a failure here must not leave the copies' repros (and their kernels) busy
-        for other in others:
+    DVC runs one stage at a time in a project, so every other cell runs in a copy of the project
+    at the same time; then their outputs (as the copy's dvc.lock lists them), their cached files
+    and their dvc.lock entries move into `project`, as if `dvc repro` had run them in place.
+    (`dvc commit` would record them too, but it parses the whole dvc.yaml and dvc.lock again for
+    every stage: 6 s a stage, 100 s on the 2-core machine for these 17.)"""
+    spare = Path(f"{project}-spare")
+    shutil.copytree(project, spare, symlinks=True)
+    here, there = stages[::2], stages[1::2]
+    with open(spare / "repro.log", "w") as log:
+        other = subprocess.Popen(["dvc", "repro", *there], cwd=spare, stdout=log, stderr=subprocess.STDOUT,
+                                 env=_env(), start_new_session=True)
+        try:
+            sh("dvc", "repro", *here, cwd=project)
+        except BaseException:  # a failure here must not leave the copy's repro (and its kernels) busy
             os.killpg(other.pid, signal.SIGKILL)
-        raise
-    finally:
-        for other in others:
+            raise
+        finally:
             other.wait()
+    assert other.returncode == 0, f"dvc repro in {spare} failed:\n{(spare / 'repro.log').read_text()[-3000:]}"
+    lock = yaml.safe_load((spare / "dvc.lock").read_text())["stages"]
+    for stage in there:
+        for out in lock[stage]["outs"]:
+            source, target = spare / out["path"], project / out["path"]
+            if source.is_dir():
+                shutil.copytree(source, target, dirs_exist_ok=True)
+            else:
+                target.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(source, target)
+    shutil.copytree(spare / ".dvc" / "cache", project / ".dvc" / "cache", dirs_exist_ok=True,
+                    copy_function=lambda src, dst: Path(dst).exists() or shutil.copy2(src, dst))  # read-only files
     ours = yaml.safe_load((project / "dvc.lock").read_text())
-    for i, (spare, other) in enumerate(zip(spares, others), start=1):
-        assert other.returncode == 0, f"dvc repro in {spare} failed:\n{(spare / 'repro.log').read_text()[-3000:]}"
-        lock = yaml.safe_load((spare / "dvc.lock").read_text())["stages"]
-        for stage in stages[i::streams]:
-            for out in lock[stage]["outs"]:
-                source, target = spare / out["path"], project / out["path"]
-                if source.is_dir():
-                    shutil.copytree(source, target, dirs_exist_ok=True)
-                else:
-                    target.parent.mkdir(parents=True, exist_ok=True)
-                    shutil.copy2(source, target)
-            ours["stages"][stage] = lock[stage]
-        shutil.copytree(spare / ".dvc" / "cache", project / ".dvc" / "cache", dirs_exist_ok=True,
-                        copy_function=lambda src, dst: Path(dst).exists() or shutil.copy2(src, dst))  # read-only
-        shutil.rmtree(spare)
+    ours["stages"].update({stage: lock[stage] for stage in there})
     (project / "dvc.lock").write_text(yaml.safe_dump(ours, sort_keys=False))
+    shutil.rmtree(spare)
 
 
 def smoke_project(dest, *targets):

@@ -3,7 +3,7 @@
 A copy of the project (as a fresh clone has it: no data, runs, results or figures) runs every
 stage that the figures need; then the figure notebook must refuse broken run records. Franka
 Kitchen's chain is independent of it and has its own project (test_pipeline_kitchen.py), so the
-two run on the two test workers at once; robosuite's run cells, most of its minutes, run three at
+two run on the two test workers at once; robosuite's run cells, most of its minutes, run two at
 a time (`run_stages`).
 """
 
