@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import multiprocessing as mp
 import os
 import random
 
@@ -60,3 +61,13 @@ def progress_bar(**kwargs):
     else:
         from tqdm.auto import tqdm
     return tqdm(**kwargs)
+
+
+def map_jobs(fn, jobs: list, workers: int, **bar) -> list:
+    """``[fn(job) for job in jobs]`` under a progress bar (``bar``: tqdm arguments), in ``workers``
+    spawned processes, or in this one for ``workers=1`` (a spawned worker imports torch and the
+    simulators again, seconds that small jobs cannot win back)."""
+    if workers == 1:
+        return list(progress_bar(iterable=map(fn, jobs), total=len(jobs), **bar))
+    with mp.get_context("spawn").Pool(workers) as pool:
+        return list(progress_bar(iterable=pool.imap(fn, jobs), total=len(jobs), **bar))

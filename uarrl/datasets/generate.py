@@ -10,7 +10,6 @@ dataset is the same whatever the number of worker processes; workers only make i
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,7 +19,7 @@ import numpy as np
 from uarrl.datasets.robomimic import write_robomimic
 from uarrl.demonstrations import collect_demonstrations
 from uarrl.demonstrators import MH_OPERATORS, PROFICIENT, Operator, make_demonstrator
-from uarrl.utils import progress_bar
+from uarrl.utils import map_jobs
 
 KINDS = ("ph", "mh")
 JOB_SIZE = 10  # demonstrations per job: the unit of parallel work and of seeding
@@ -72,12 +71,8 @@ def generate(task: str, kind: str, num_demos: int, path: str | Path, seed: int =
     """
     jobs = plan(task, kind, num_demos, seed)
     start = time.perf_counter()
-    bar = dict(total=len(jobs), desc=f"{task}-{kind} demonstrations", disable=not progress, mininterval=5.0)
-    if workers == 1:  # in this process: a spawned worker would import robosuite again (~3 s)
-        results = list(progress_bar(iterable=map(_collect, jobs), **bar))
-    else:
-        with mp.get_context("spawn").Pool(workers) as pool:
-            results = list(progress_bar(iterable=pool.imap(_collect, jobs), **bar))
+    results = map_jobs(_collect, jobs, workers, desc=f"{task}-{kind} demonstrations", disable=not progress,
+                       mininterval=5.0)
     demos, operators, attempts = _stitch(results), [], {}
     for job, result in zip(jobs, results):
         operators += [job.operator] * job.num_demos

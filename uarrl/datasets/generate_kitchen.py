@@ -18,7 +18,6 @@ jobs with their own seeds, so a dataset is the same whatever the number of worke
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,7 +29,7 @@ from uarrl.datasets.kitchen import Episode
 from uarrl.datasets.minari import write_minari
 from uarrl.demonstrators.kitchen import READY, KitchenDemonstrator, Style
 from uarrl.envs.kitchen import TASK_ELEMENTS, completed
-from uarrl.utils import progress_bar
+from uarrl.utils import map_jobs
 
 KINDS = ("complete", "partial", "mixed")
 LAYOUTS = ("d4rl", "minari")
@@ -128,12 +127,7 @@ def generate_kitchen(kind: str, num_episodes: int, path: str | Path, layout: str
         raise ValueError(f"unknown dataset layout {layout!r}; choose one of {LAYOUTS}")
     jobs = plan_jobs(kind, num_episodes, seed, style, full_share)
     start = time.perf_counter()
-    bar = dict(total=len(jobs), desc=f"kitchen-{kind} episodes", disable=not progress, mininterval=5.0)
-    if workers == 1:
-        results = [_collect(job) for job in progress_bar(iterable=jobs, **bar)]
-    else:
-        with mp.get_context("spawn").Pool(workers) as pool:
-            results = list(progress_bar(iterable=pool.imap(_collect, jobs), **bar))
+    results = map_jobs(_collect, jobs, workers, desc=f"kitchen-{kind} episodes", disable=not progress, mininterval=5.0)
     episodes = [e for kept, _, _ in results for e in kept]
     plans = [p for _, ps, _ in results for p in ps]
     task = f"kitchen-{kind}"
