@@ -74,7 +74,7 @@ profiles:
     ibrl: {hidden_sizes: [256, 256], learning_starts: 125}  # 1024-wide ensembles are GPU-sized
     dppo: {n_steps: 250}  # two PPO updates in 500 steps
   smoke:
-    seeds: [0, 1]
+    seeds: [0]  # one run a cell: the smoke pipeline checks plumbing (seed aggregation: tests/test_results.py)
     total_steps: 40  # every base; so are decay_rate and H
     eval_every: 20
     eval_episodes: 1

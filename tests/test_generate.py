@@ -35,7 +35,7 @@ def test_same_dataset_whatever_the_number_of_workers(tmp_path):
 
 def test_mh_dataset_has_robomimics_filter_keys_and_operators(tmp_path):
     path = tmp_path / "lift_mh.hdf5"
-    summary = generate("lift", "mh", 6, path, workers=2, progress=False)
+    summary = generate("lift", "mh", 6, path, workers=1, progress=False)  # the pool: the test above
     assert summary["demos"] == 6 and set(summary["attempt_success_rate"]) == {o.name for o in MH_OPERATORS}
     with h5py.File(path) as f:
         masks = sorted(f["mask"])

@@ -55,8 +55,8 @@ def test_smoke_pipeline_draws_every_figure(project):
     diffusion = [f"{t}-diffusion_{m}" for t in ("can", "square")
                  for m in ("ours-distance", "ours-ensemble", "rpl", "policy-decorator", "ibrl", "dppo")]
     assert sorted(summary["cell"]) == sorted(gmm + diffusion)  # every method of both figures
-    assert (summary["seeds"] == 2).all() and (summary["budget_steps"] == 40).all()
-    records = pd.read_csv(project / "results" / "smoke" / "runs" / "lift-gmm_rpl" / "lift-gmm_rpl_s1.csv")
+    assert (summary["seeds"] == 1).all() and (summary["budget_steps"] == 40).all()
+    records = pd.read_csv(project / "results" / "smoke" / "runs" / "lift-gmm_rpl" / "lift-gmm_rpl_s0.csv")
     assert records["step"].tolist() == [0, 20, 40] and set(records["metric"]) == {"none"}
     assert (records["base_action_fraction"] == 0).all()  # RPL: never the base action alone
     dppo = pd.read_csv(project / "results" / "smoke" / "runs" / "can-diffusion_dppo" / "can-diffusion_dppo_s0.csv")

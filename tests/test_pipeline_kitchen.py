@@ -36,7 +36,7 @@ def test_smoke_pipeline_runs_and_draws_franka_kitchen(project):
     assert sorted(summary["cell"]) == sorted(
         [f"kitchen-complete-diffusion_{m}" for m in ("ours-distance", "ours-ensemble", "rpl", "policy-decorator", "ibrl", "dppo")]
         + [f"kitchen-{d}-diffusion_ours-{m}" for d in ("partial", "mixed") for m in ("distance", "ensemble")])
-    assert (summary["seeds"] == 2).all() and (summary["budget_steps"] == 40).all()
+    assert (summary["seeds"] == 1).all() and (summary["budget_steps"] == 40).all()
     assert summary["final_score"].between(0, 1).all()
     cell = project / "results" / "smoke" / "runs" / "kitchen-mixed-diffusion_ours-ensemble"
     records = pd.read_csv(cell / "kitchen-mixed-diffusion_ours-ensemble_s0.csv")

@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 from uarrl.experiments.results import REQUIRED, compare_at, load_cells, step_label, steps_to_target, summarize, write_rows
-from uarrl.plotting import learning_curves, save_figure, stamp
+from uarrl.plotting import budget_label, learning_curves, save_figure, stamp
 
 
 def write_cell(runs, cell, curves, wall_per_eval=60.0):
@@ -76,6 +76,7 @@ def test_figure_is_saved_as_png_and_pdf_with_its_stamp(tmp_path):
     learning_curves(ax, frame)
     stamp(fig, "quick", frame)
     assert "profile: quick | up to 100 env steps per run, 2 seeds per curve" in fig.texts[0].get_text()
+    assert budget_label(frame[frame["seed"] == 0]).endswith(", 1 seed per curve")
     paths = save_figure(fig, tmp_path / "figs" / "curve")
     assert [p.name for p in paths] == ["curve.png", "curve.pdf"]
     assert paths[0].read_bytes()[:4] == b"\x89PNG" and paths[1].read_bytes()[:4] == b"%PDF"

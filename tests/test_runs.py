@@ -243,7 +243,7 @@ def test_run_progress_reads_finished_runs_and_runs_under_way(setup, tmp_path):
     import subprocess
     import sys
 
-    params = load_runner().load_params(ROOT / "params/04_residual_rl.yaml", [["profile", "smoke"]],
+    params = load_runner().load_params(ROOT / "params/04_residual_rl.yaml", [["profile", "smoke"], ["seeds", "[0, 1]"]],
                                        ROOT / "params/profile.yaml")
     specs = cell_specs("lift-mlp", "rpl", "default", params)
     for spec in specs:  # a checkpoint at every episode's end
