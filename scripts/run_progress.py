@@ -1,13 +1,15 @@
 """Where the runs of a cell stand: each seed's evaluations so far and its steps to the target success.
 
-    python scripts/run_progress.py lift-gmm ours-distance long-bounded --profile paper [--out DIR] [--root DIR]
+    python scripts/run_progress.py lift-gmm ours-distance long-bounded --profile paper [--out DIR] [--root DIR] \
+        [-p NAME VALUE ...]
 
 A finished run is read from its CSV (``results/<profile>/runs/<cell>/``); a run still under way,
 or interrupted, from its last checkpoint (``runs/<profile>/rl/``, saved every ``checkpoint_every``
 env steps), since a run writes its CSV only when it ends. ``--out`` also writes the records of
 each seed found to ``DIR/<run_id>.csv`` and the table of steps to the target to
 ``DIR/<cell>_steps_to_target.csv`` (one folder can gather the cells of an ablation). The cell's
-settings come from params/04_residual_rl.yaml.
+settings come from params/04_residual_rl.yaml, with the ``-p`` overrides the cell's notebook was
+run with (as ``scripts/run_notebook.py`` takes them: ``-p seeds "[0, 1]"``).
 """
 
 from __future__ import annotations
@@ -35,8 +37,10 @@ if __name__ == "__main__":
     parser.add_argument("--profile", default=None, help="default: params/profile.yaml's")
     parser.add_argument("--out", type=Path, default=None)
     parser.add_argument("--root", type=Path, default=ROOT, help="the workspace holding results/ and runs/")
+    parser.add_argument("-p", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
+                        help="a parameter the cell was run with, as run_notebook.py's -p")
     args = parser.parse_args()
-    overrides = [["profile", args.profile]] if args.profile else []
+    overrides = ([["profile", args.profile]] if args.profile else []) + args.p
     params = load_params(ROOT / "params/04_residual_rl.yaml", overrides, ROOT / "params/profile.yaml")
     layout = Layout(params["profile"], args.root)
     frames = []

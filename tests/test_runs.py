@@ -251,7 +251,7 @@ def test_run_progress_reads_finished_runs_and_runs_under_way(setup, tmp_path):
     csv = setup.runs / specs[1].cell / f"{specs[1].run_id}.csv"
     csv.unlink()  # seed 1 as if still running: only its checkpoint is there
     result = subprocess.run([sys.executable, str(ROOT / "scripts/run_progress.py"), "lift-mlp", "rpl", "--profile",
-                             "smoke", "--root", str(setup.root), "--out", str(tmp_path)],
+                             "smoke", "--root", str(setup.root), "--out", str(tmp_path), "-p", "seeds", "[0, 1]"],
                             capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert "lift-mlp_rpl_s0 (finished" in result.stdout and "lift-mlp_rpl_s1 (under way" in result.stdout
