@@ -1,6 +1,7 @@
 """Helpers shared by the tests (importable because pytest puts tests/ on sys.path)."""
 
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -8,6 +9,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import yaml
 
 from uarrl.envs.manipulation import obs_dim
@@ -43,6 +45,18 @@ def synthetic(task, lengths, seed=0, states=True):
     return demos
 
 
+def write_cell(runs, cell, curves, wall_per_eval=60.0):
+    """A run cell's records as the runner writes them: one CSV per seed of `curves` (success per evaluation)."""
+    (runs / cell).mkdir(parents=True)
+    for seed, successes in enumerate(curves):
+        steps = np.arange(len(successes)) * 100
+        frame = pd.DataFrame({"task": "lift", "base": "gmm", "method": "ours", "metric": "distance", "seed": seed,
+                              "step": steps, "success_rate": successes, "base_action_fraction": 0.5, "tau": 1.0,
+                              "condition": "default", "run_id": f"{cell}_s{seed}",
+                              "wall_s": np.arange(len(successes)) * wall_per_eval})
+        frame.to_csv(runs / cell / f"{cell}_s{seed}.csv", index=False)
+
+
 def _env():
     """This interpreter first on PATH (DVC stages call `python`)."""
     return {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}", "DVC_NO_ANALYTICS": "1"}
@@ -57,13 +71,14 @@ def sh(*args, cwd, check=True):
 
 
 def run_stages(project, stages):
-    """`dvc repro` of independent `stages` of `project` (the run cells), two at a time.
+    """`dvc repro` of independent `stages` of `project` (the run cells, the figures), two at a
+    time; returns the names of the stages that ran (those of the copy too).
 
-    DVC runs one stage at a time in a project, so every other cell runs in a copy of the project
+    DVC runs one stage at a time in a project, so every other stage runs in a copy of the project
     at the same time; then their outputs (as the copy's dvc.lock lists them), their cached files
     and their dvc.lock entries move into `project`, as if `dvc repro` had run them in place.
     (`dvc commit` would record them too, but it parses the whole dvc.yaml and dvc.lock again for
-    every stage: 6 s a stage, 100 s on the 2-core machine for these 17.)"""
+    every stage: 6 s a stage, 100 s on the 2-core machine for 17 cells.)"""
     spare = Path(f"{project}-spare")
     shutil.copytree(project, spare, symlinks=True)
     here, there = stages[::2], stages[1::2]
@@ -71,13 +86,14 @@ def run_stages(project, stages):
         other = subprocess.Popen(["dvc", "repro", *there], cwd=spare, stdout=log, stderr=subprocess.STDOUT,
                                  env=_env(), start_new_session=True)
         try:
-            sh("dvc", "repro", *here, cwd=project)
+            ours = sh("dvc", "repro", *here, cwd=project).stdout
         except BaseException:  # a failure here must not leave the copy's repro (and its kernels) busy
             os.killpg(other.pid, signal.SIGKILL)
             raise
         finally:
             other.wait()
-    assert other.returncode == 0, f"dvc repro in {spare} failed:\n{(spare / 'repro.log').read_text()[-3000:]}"
+    theirs = (spare / "repro.log").read_text()
+    assert other.returncode == 0, f"dvc repro in {spare} failed:\n{theirs[-3000:]}"
     lock = yaml.safe_load((spare / "dvc.lock").read_text())["stages"]
     for stage in there:
         for out in lock[stage]["outs"]:
@@ -89,10 +105,11 @@ def run_stages(project, stages):
                 shutil.copy2(source, target)
     shutil.copytree(spare / ".dvc" / "cache", project / ".dvc" / "cache", dirs_exist_ok=True,
                     copy_function=lambda src, dst: Path(dst).exists() or shutil.copy2(src, dst))  # read-only files
-    ours = yaml.safe_load((project / "dvc.lock").read_text())
-    ours["stages"].update({stage: lock[stage] for stage in there})
-    (project / "dvc.lock").write_text(yaml.safe_dump(ours, sort_keys=False))
+    merged = yaml.safe_load((project / "dvc.lock").read_text())
+    merged["stages"].update({stage: lock[stage] for stage in there})
+    (project / "dvc.lock").write_text(yaml.safe_dump(merged, sort_keys=False))
     shutil.rmtree(spare)
+    return re.findall(r"Running stage '([^']+)'", ours + theirs)
 
 
 def smoke_project(dest, *targets):

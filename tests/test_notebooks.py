@@ -1,4 +1,5 @@
-"""The quickstart notebook under papermill with tiny parameters; bad params fail with one message.
+"""The quickstart notebook under papermill with tiny parameters; bad params fail with one message;
+the figure notebook refuses broken run records.
 
 The pipeline notebooks (01-09) run in tests/test_pipeline.py under `dvc repro` with the smoke profile."""
 
@@ -7,9 +8,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pandas as pd
 import pytest
+import yaml
 
-from helpers import load_runner
+from helpers import load_runner, write_cell
 
 ROOT = Path(__file__).resolve().parents[1]
 RUNNER = ROOT / "scripts" / "run_notebook.py"
@@ -125,3 +128,26 @@ def test_the_run_cells_track_every_value_of_their_params_file():
     assert {"total_steps.${item.base}", "decay_rate.${item.base}", "conditions.${item.condition}",
             "profiles.${profile}"} <= set(tracked)
     assert sorted(params["profiles"]) == sorted(PROFILES)  # DVC refuses a stage whose profiles.<active> is missing
+
+
+@pytest.mark.parametrize("damage, message", [
+    ("empty", "are empty"),
+    ("columns", "lack the columns ['tau']"),
+])
+def test_figure_notebook_refuses_broken_records(tmp_path, damage, message):
+    runs = tmp_path / "results" / "smoke" / "runs"
+    params = yaml.safe_load((ROOT / "params" / "09_figures.yaml").read_text())
+    for group in ("panels", "diffusion_panels"):
+        for curves in params[group].values():
+            for cell in curves.values():
+                write_cell(runs, cell, [[0.2, 0.4]])
+    path = runs / "can-gmm_rpl" / "can-gmm_rpl_s0.csv"
+    if damage == "empty":
+        path.write_text("")
+    else:
+        pd.read_csv(path).drop(columns=["tau"]).to_csv(path, index=False)
+    result = run_notebook("notebooks/09_figures.py", ROOT / "params" / "09_figures.yaml", tmp_path / "09.ipynb",
+                          ("profile", "smoke"), ("root", tmp_path))
+    assert result.returncode != 0
+    assert message in result.stderr and "can-gmm_rpl_s0.csv" in result.stderr
+    assert not (tmp_path / "figures").exists()  # nothing drawn from broken records

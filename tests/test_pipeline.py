@@ -1,16 +1,13 @@
 """The whole robosuite pipeline, demonstrations -> figures, under `dvc repro` with the smoke profile.
 
 A copy of the project (as a fresh clone has it: no data, runs, results or figures) runs every
-stage that the figures need; then the figure notebook must refuse broken run records. Franka
+stage that the figures need (test_notebooks.py has the figure notebook refuse broken run records). Franka
 Kitchen's chain is independent of it and has its own project (test_pipeline_kitchen.py), so the
-two run on the two test workers at once; robosuite's run cells, most of its minutes, run two at
-a time (`run_stages`).
+two run on the two test workers at once; robosuite's run cells, most of its minutes, and then its figure
+stages run two at a time (`run_stages`).
 """
 
 import json
-import re
-import shutil
-import sys
 
 import pandas as pd
 import pytest
@@ -26,7 +23,7 @@ def project(tmp_path_factory):
     project = smoke_project(tmp_path_factory.mktemp("project"), "calibration_robosuite")
     cells = yaml.safe_load((project / "dvc.yaml").read_text())["stages"]["runs"]["foreach"]
     run_stages(project, [f"runs@{key}" for key, cell in cells.items() if not cell["base"].startswith("kitchen")])
-    ran = re.findall(r"Running stage '([^']+)'", sh("dvc", "repro", *FIGURES, cwd=project).stdout)
+    ran = run_stages(project, list(FIGURES))
     assert sorted(ran) == sorted(FIGURES)  # every cell found up to date, those of the copy included
     return project
 
@@ -66,22 +63,3 @@ def test_smoke_pipeline_draws_every_figure(project):
     assert decorator["learner_success_rate"].between(0, 1).all()  # its own evaluation protocol too
     status = sh("dvc", "status", *FIGURES, cwd=project).stdout
     assert "up to date" in status  # the cells run in the project's copy are committed as if run here
-
-
-@pytest.mark.parametrize("damage, message", [
-    ("empty", "are empty"),
-    ("columns", "lack the columns ['tau']"),
-])
-def test_figure_notebook_refuses_broken_records(project, tmp_path, damage, message):
-    runs = tmp_path / "results" / "smoke" / "runs"
-    shutil.copytree(project / "results" / "smoke" / "runs", runs)
-    path = runs / "can-gmm_rpl" / "can-gmm_rpl_s0.csv"
-    if damage == "empty":
-        path.write_text("")
-    else:
-        pd.read_csv(path).drop(columns=["tau"]).to_csv(path, index=False)
-    result = sh(sys.executable, "scripts/run_notebook.py", "notebooks/09_figures.py", "params/09_figures.yaml",
-                str(tmp_path / "09.ipynb"), "-p", "profile", "smoke", "-p", "root", str(tmp_path),
-                cwd=project, check=False)
-    assert result.returncode != 0
-    assert message in result.stderr and "can-gmm_rpl_s0.csv" in result.stderr

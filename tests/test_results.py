@@ -7,16 +7,7 @@ import pytest
 from uarrl.experiments.results import REQUIRED, compare_at, load_cells, step_label, steps_to_target, summarize, write_rows
 from uarrl.plotting import budget_label, learning_curves, save_figure, stamp
 
-
-def write_cell(runs, cell, curves, wall_per_eval=60.0):
-    (runs / cell).mkdir(parents=True)
-    for seed, successes in enumerate(curves):
-        steps = np.arange(len(successes)) * 100
-        frame = pd.DataFrame({"task": "lift", "base": "gmm", "method": "ours", "metric": "distance", "seed": seed,
-                              "step": steps, "success_rate": successes, "base_action_fraction": 0.5, "tau": 1.0,
-                              "condition": "default", "run_id": f"{cell}_s{seed}",
-                              "wall_s": np.arange(len(successes)) * wall_per_eval})
-        frame.to_csv(runs / cell / f"{cell}_s{seed}.csv", index=False)
+from helpers import write_cell
 
 
 def test_steps_to_target_and_summary(tmp_path):
