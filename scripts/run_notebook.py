@@ -110,9 +110,12 @@ def main(argv: list[str] | None = None) -> None:
     os.close(fd)
     try:
         nbformat.write(notebook, source)
+        # shutdown_kernel="immediate": every cell writes its files itself (atomically), so the kernel
+        # has nothing left to do at exit; a graceful shutdown waited 2.5 s for it to quit, then
+        # sent SIGTERM, 3.1 s idle after every run notebook (0.3 s this way)
         papermill.execute_notebook(
             source, tmp_out, parameters=params, cwd=str(args.notebook.resolve().parent),
-            kernel_name="python3", progress_bar=False, log_output=True,
+            kernel_name="python3", progress_bar=False, log_output=True, shutdown_kernel="immediate",
         )
         os.replace(tmp_out, args.output)
     finally:
