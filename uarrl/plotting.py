@@ -48,7 +48,8 @@ def panel_figure(frame: pd.DataFrame, panels: dict[str, dict[str, str]], profile
 def budget_label(frame: pd.DataFrame) -> str:
     seeds = frame.groupby("cell")["seed"].nunique()
     count = f"{seeds.min()}" if seeds.min() == seeds.max() else f"{seeds.min()}-{seeds.max()}"
-    return f"up to {int(frame['step'].max()):,} env steps per run, {count} {'seeds' if seeds.max() > 1 else 'seed'} per curve"
+    noun = "seeds" if seeds.max() > 1 else "seed"
+    return f"up to {int(frame['step'].max()):,} env steps per run, {count} {noun} per curve"
 
 
 def stamp(fig, profile: str, frame: pd.DataFrame) -> None:
