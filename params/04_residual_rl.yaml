@@ -51,8 +51,9 @@ conditions:
   critic-long: {seeds: [0, 1, 2], total_steps: 50000, eval_every: 5000, eval_episodes: 20}
   critic-long-residual: {seeds: [0, 1, 2], total_steps: 50000, eval_every: 5000, eval_episodes: 20,
                          sac: {critic_input: residual}}
-  # Franka Kitchen (Complete, Partial, Mixed) against its base at a budget this machine allows (3 seeds x 2e4 steps)
-  short: {seeds: [0, 1, 2], total_steps: 20000, eval_every: 5000, eval_episodes: 20}
+  # Franka Kitchen (Complete, Partial, Mixed) against its base at a budget this machine allows (3 seeds x 2e4 steps);
+  # IBRL 256 wide, as in baselines-short below
+  short: {seeds: [0, 1, 2], total_steps: 20000, eval_every: 5000, eval_episodes: 20, ibrl: {hidden_sizes: [256, 256]}}
   # the baselines on Lift at a budget this machine allows (3 seeds x 3e4 steps); IBRL's networks 256 wide, as in the
   # quick profile: its 1024-wide five-critic update runs 4.9 times a second on a CPU core, against 39 at 256
   baselines-short: &baselines_short {seeds: [0, 1, 2], total_steps: 30000, eval_every: 5000, eval_episodes: 20,
