@@ -235,6 +235,7 @@ def test_weight_average_follows_its_decay(data):
 
 
 def test_callbacks_see_the_averaged_weights_and_training_continues_from_its_own(data):
+    """What a callback does (evaluating rollouts in this process reseeds torch) leaves training as it was."""
     seen = []
     watched = build("diffusion")
     fit(watched, data, steps=3, ema_decay=1.0, callback=lambda step: seen.append(params_of(watched)),
@@ -243,11 +244,16 @@ def test_callbacks_see_the_averaged_weights_and_training_continues_from_its_own(
     fit(first, data, steps=1, ema_decay=0)
     for a, b in zip(seen[0], params_of(first)):  # decay 1: the average is the weights after step 1
         torch.testing.assert_close(a, b)
+    def reseeding(step):  # as in-process rollouts do: torch.manual_seed per episode, then sampling
+        torch.manual_seed(step)
+        torch.randn(7)
+
     with_callback = build("diffusion")
-    fit(with_callback, data, steps=6, ema_decay=0.5, callback=lambda step: None, callback_every=2)
+    fit(with_callback, data, steps=6, ema_decay=0.5, callback=reseeding, callback_every=2)
     without = build("diffusion")
     fit(without, data, steps=6, ema_decay=0.5)
-    for a, b in zip(params_of(with_callback), params_of(without)):  # training resumed from its own weights
+    # training resumed from its own weights and its own random draws (the diffusion noise)
+    for a, b in zip(params_of(with_callback), params_of(without)):
         torch.testing.assert_close(a, b)
     with pytest.raises(ValueError, match="ema_decay"):
         fit(build("diffusion"), data, steps=1, ema_decay=1.5)

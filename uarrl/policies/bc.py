@@ -89,9 +89,9 @@ def train_bc(policy: BasePolicy, obs: np.ndarray, actions: np.ndarray, episode: 
     follows a cosine from ``lr`` down to ``lr_min`` over the ``steps`` (as DPPO pre-trains).
     ``callback(step)`` runs every ``callback_every`` steps with the policy in eval mode,
     e.g. to evaluate rollouts. Random draws inside a loss (diffusion noise) come from
-    torch's global generator, seeded with ``seed`` while training and restored afterwards,
-    so one seed and one initialisation give one loss curve. For an ensemble the curve is
-    the members' mean loss at each step.
+    torch's global generator, seeded with ``seed`` while training and restored afterwards (and
+    around each callback), so one seed and one initialisation give one loss curve. For an
+    ensemble the curve is the members' mean loss at each step.
     """
     obs = np.asarray(obs, np.float32)
     actions = np.asarray(actions, np.float32)
@@ -130,7 +130,8 @@ def train_bc(policy: BasePolicy, obs: np.ndarray, actions: np.ndarray, episode: 
                          schedule))
     policy.set_normalizer(obs)
     losses = []
-    with torch.random.fork_rng(devices=[device] if device.type == "cuda" else []):
+    forked = [device] if device.type == "cuda" else []
+    with torch.random.fork_rng(devices=forked):
         torch.manual_seed(seed)
         policy.train()
         for step in progress_bar(iterable=range(1, steps + 1), desc="behaviour cloning", disable=not progress,
@@ -152,7 +153,9 @@ def train_bc(policy: BasePolicy, obs: np.ndarray, actions: np.ndarray, episode: 
             losses.append(float(np.mean(step_losses)))
             if callback is not None and step % callback_every == 0:
                 policy.eval()
-                with _averaged_weights(learners):
+                # the callback's own draws (or reseeding: in-process rollouts seed each episode) must not
+                # change training's, or the policy would depend on how its evaluations run
+                with _averaged_weights(learners), torch.random.fork_rng(devices=forked):
                     callback(step)
                 policy.train()
         policy.eval()
