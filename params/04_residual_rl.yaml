@@ -53,7 +53,8 @@ conditions:
                          sac: {critic_input: residual}}
   # Franka Kitchen (Complete, Partial, Mixed) against its base at a budget this machine allows (3 seeds x 2e4 steps);
   # IBRL 256 wide, as in baselines-short below
-  short: {seeds: [0, 1, 2], total_steps: 20000, eval_every: 5000, eval_episodes: 20, ibrl: {hidden_sizes: [256, 256]}}
+  short: &short {seeds: [0, 1, 2], total_steps: 20000, eval_every: 5000, eval_episodes: 20, ibrl: {hidden_sizes: [256, 256]}}
+  short-bounded: {<<: *short, sac: {residual_scale: 0.1}}  # the residual bounded (a_b + 0.1 a_r), as on Lift and Can
   # the baselines on Lift at a budget this machine allows (3 seeds x 3e4 steps); IBRL's networks 256 wide, as in the
   # quick profile: its 1024-wide five-critic update runs 4.9 times a second on a CPU core, against 39 at 256
   baselines-short: &baselines_short {seeds: [0, 1, 2], total_steps: 30000, eval_every: 5000, eval_episodes: 20,
