@@ -244,6 +244,7 @@ def test_callbacks_see_the_averaged_weights_and_training_continues_from_its_own(
     fit(first, data, steps=1, ema_decay=0)
     for a, b in zip(seen[0], params_of(first)):  # decay 1: the average is the weights after step 1
         torch.testing.assert_close(a, b)
+
     def reseeding(step):  # as in-process rollouts do: torch.manual_seed per episode, then sampling
         torch.manual_seed(step)
         torch.randn(7)
