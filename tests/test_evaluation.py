@@ -2,6 +2,7 @@ import itertools
 
 import numpy as np
 import pytest
+import torch
 
 from uarrl.algorithm import episode_seed, evaluate, play_episode
 from uarrl.envs import make
@@ -66,6 +67,14 @@ def test_rollouts_do_not_depend_on_the_number_of_workers(base_policy):
         np.testing.assert_array_equal(a["obs"], b["obs"])
     other = rollouts("point-gap", base_policy, episodes=6, seed=2, workers=1, record_obs=True, progress=False)
     assert any(len(a["obs"]) != len(b["obs"]) or not np.array_equal(a["obs"], b["obs"]) for a, b in zip(one, other))
+
+
+def test_rollouts_in_this_process_leave_the_callers_torch_generator_alone(base_policy):
+    torch.manual_seed(5)
+    expected = torch.rand(3)
+    torch.manual_seed(5)
+    rollouts("point-gap", base_policy, episodes=2, seed=0, workers=1, progress=False)
+    assert torch.equal(torch.rand(3), expected)
 
 
 def test_rollouts_agree_with_serial_evaluate_on_resets(base_policy):

@@ -54,8 +54,9 @@ def rollouts(task: str, policy, episodes: int = 50, seed: int = 0, workers: int 
     if workers == 1:
         threads = torch.get_num_threads()
         _init_worker(task, policy, horizon)
-        try:
-            return list(progress_bar(iterable=map(_play, jobs), **bar))
+        try:  # _play reseeds torch per episode: fork, so the caller's generator goes on as with workers
+            with torch.random.fork_rng(devices=[]):
+                return list(progress_bar(iterable=map(_play, jobs), **bar))
         finally:
             _worker.pop("env").close()
             torch.set_num_threads(threads)
