@@ -42,6 +42,9 @@ def test_smoke_pipeline_runs_and_draws_franka_kitchen(project):
     records = pd.read_csv(cell / "kitchen-mixed-diffusion_ours-ensemble_s0.csv")
     assert set(records["task"]) == {"kitchen-mixed"} and set(records["metric"]) == {"ensemble"}
     assert (records["score"] == records["return_mean"] / 4).all()
+    decorator = pd.read_csv(project / "results" / "smoke" / "runs" / "kitchen-complete-diffusion_policy-decorator"
+                            / "kitchen-complete-diffusion_policy-decorator_s0.csv")
+    assert (decorator["learner_score"] == decorator["learner_return_mean"] / 4).all()  # residual always on
     sac = json.loads((cell / "kitchen-mixed-diffusion_ours-ensemble_s0.json").read_text())["sac"]
     assert (sac["actor_lr"], sac["critic_lr"]) == (1e-5, 1e-3)  # the paper's Kitchen learning rates
     assert "up to date" in sh("dvc", "status", "kitchen_figures", cwd=project).stdout

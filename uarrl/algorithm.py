@@ -203,8 +203,8 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
     def record(at_step: int) -> None:
         result = evaluate(eval_env, eval_base, agent, eval_switch, at_step, cfg.eval_episodes, cfg.seed)
         if cfg.eval_learner_only:
-            result["learner_success_rate"] = evaluate(eval_env, eval_base, agent, None, at_step,
-                                                      cfg.eval_episodes, cfg.seed)["success_rate"]
+            learner = evaluate(eval_env, eval_base, agent, None, at_step, cfg.eval_episodes, cfg.seed)
+            result.update(learner_success_rate=learner["success_rate"], learner_return_mean=learner["return_mean"])
         about = switch.describe(at_step)
         records.append({"step": at_step, **result, **about, "episodes": episode, **stats.summary(),
                         "wall_s": wall()})

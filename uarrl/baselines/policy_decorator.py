@@ -8,7 +8,8 @@ Policy Model", 2024), with the settings the paper's Appendix D sweeps.
   ``min(step / H, 1)`` and otherwise the base action alone is executed
   (:class:`ProgressiveExploration`, the switch of :func:`uarrl.algorithm.learn`).
 * Evaluation: Policy Decorator's code evaluates with the residual always on; the runner records
-  that as ``learner_success_rate`` and, as every method here is evaluated, the success rate
+  that as ``learner_success_rate`` and ``learner_return_mean`` (on Franka Kitchen also
+  ``learner_score``, the normalized reward) and, as every method here is evaluated, the success rate
   under the same switch as in training (``success_rate``, the figures' curves).
 
 Appendix D's grid (alpha and H per task) is in ``params/04_residual_rl.yaml``.

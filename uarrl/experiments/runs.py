@@ -277,6 +277,8 @@ def records_frame(spec: RunSpec, base_spec: BasePolicySpec, records: list[dict])
                                          run_id=spec.run_id)
     if task in KITCHEN_TASKS:
         frame["score"] = normalized_score(task, frame["return_mean"])
+        if "learner_return_mean" in frame:  # Policy Decorator's own protocol, residual always on
+            frame["learner_score"] = normalized_score(task, frame["learner_return_mean"])
     return frame[COLUMNS + [c for c in frame.columns if c not in COLUMNS]]
 
 
