@@ -20,8 +20,8 @@
 # * `rpl`: residual RL with the same combined-action critic and no gate: $a_b + a_r$ always.
 # * `policy-decorator`: $a_b + \alpha a_r$ (residual bounded by $\alpha$), the residual applied
 #   with probability $\min(\text{step}/H, 1)$ (progressive exploration). Its curve is evaluated
-#   under that same switch, as ours is under its gate; `learner_success_rate` in its records is
-#   Policy Decorator's own protocol, the residual always on.
+#   under that same switch, as ours is under its gate; `learner_success_rate` in its records
+#   (on Kitchen also `learner_score`) is Policy Decorator's own protocol, the residual always on.
 # * `ibrl`: a TD3 actor learned from scratch beside $\pi_b$; both propose, and one is chosen
 #   by softmax($\beta Q$), $\beta = 10$. `ibrl-rpl`: the same with a residual actor, proposals
 #   $a_b$ and $a_b + a_r$ (defined in `uarrl.baselines.ibrl_rpl`).
