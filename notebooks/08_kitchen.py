@@ -63,7 +63,7 @@ def base_levels(fig, panels):
         paper = PAPER_BASE_SCORE.get((row["task"], row["policy"]))
         if paper is not None:
             ax.axhline(paper, color="grey", ls=":", lw=1.5, label=f"paper's base ({paper:.2f})")
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, ncol=3, loc="upper center")  # in rows along the top: a column of seven curves hid them
 
 
 # %%
