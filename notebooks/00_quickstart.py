@@ -26,7 +26,7 @@
 # In the blue bands a crosswind pushes the point outward, away from the gap.
 
 # %% tags=["parameters"]
-num_demos = 50  # noisy demonstrations, all started near the middle (|y| <= 0.4)
+num_demos = 50  # noisy demonstrations, all started near the middle (|y| at most 0.4)
 bc_steps = 3000  # behaviour-cloning gradient steps for the base policy
 quantile = 0.95  # U is this quantile of U(s) over held-out demonstration states
 decay_rate = 5000  # Eq. 6

@@ -33,7 +33,7 @@
 family = "robosuite"  # which family of base policies (the DVC foreach runs each): robosuite or kitchen
 policies = {"robosuite": ["lift-gmm", "can-gmm", "square-gmm", "lift-mlp", "can-diffusion", "square-diffusion"],
             "kitchen": ["kitchen-complete-diffusion", "kitchen-partial-diffusion", "kitchen-mixed-diffusion"]}
-quantile = 0.9  # U = this quantile of U(s) over states of successful base-policy episodes
+quantile = 0.9  # U is this quantile of U(s) over states of successful base-policy episodes
 seed = 0
 device = "auto"
 profile = "quick"  # budget profile (params/profile.yaml): its folders hold every file

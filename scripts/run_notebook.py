@@ -73,8 +73,8 @@ def load_params(path: Path, overrides: list[list[str]], profile_file: Path) -> d
     return {**params, **cli, "profile": profile}
 
 
-def check_names(notebook, params: dict, source: Path) -> None:
-    """Refuse parameters the notebook does not declare: a typo would otherwise be ignored."""
+def declared_parameters(notebook, source: Path) -> set[str]:
+    """The names its cell tagged 'parameters' assigns, one ``name = value`` per line."""
     cells = [c for c in notebook.cells if "parameters" in c.get("metadata", {}).get("tags", [])]
     if not cells:
         sys.exit(f"{source} has no cell tagged 'parameters'")
@@ -83,6 +83,12 @@ def check_names(notebook, params: dict, source: Path) -> None:
         name = line.split("=")[0].strip()
         if "=" in line and name.isidentifier():
             declared.add(name)
+    return declared
+
+
+def check_names(notebook, params: dict, source: Path) -> None:
+    """Refuse parameters the notebook does not declare: a typo would otherwise be ignored."""
+    declared = declared_parameters(notebook, source)
     if "profile" not in declared:
         params.pop("profile", None)  # only notebooks with per-profile folders take it
     unknown = sorted(set(params) - declared)

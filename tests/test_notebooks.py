@@ -58,6 +58,18 @@ def test_bad_params_fail_with_one_clear_message(tmp_path, content, message):
     assert not out.exists()
 
 
+@pytest.mark.parametrize("notebook", sorted((ROOT / "notebooks").glob("*.py")), ids=lambda p: p.name)
+def test_papermill_reads_every_parameter_the_runner_declares(notebook):
+    """A line papermill cannot parse (an '=' or '<' in its comment) makes it warn "Unable to parse
+    line" and then "Passed unknown parameter" on every run, though the value is passed."""
+    import jupytext
+    from papermill.translators import PythonTranslator
+
+    nb = jupytext.read(notebook)
+    cell = next(c for c in nb.cells if "parameters" in c.metadata.get("tags", []))
+    assert {p.name for p in PythonTranslator.inspect(cell)} == load_runner().declared_parameters(nb, notebook)
+
+
 def test_missing_params_file(tmp_path):
     result = run_notebook("notebooks/00_quickstart.py", tmp_path / "nope.yaml", tmp_path / "o.ipynb")
     assert result.returncode != 0 and "params file not found" in result.stderr
