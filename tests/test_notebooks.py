@@ -60,7 +60,7 @@ def test_bad_params_fail_with_one_clear_message(tmp_path, content, message):
 
 @pytest.mark.parametrize("notebook", sorted((ROOT / "notebooks").glob("*.py")), ids=lambda p: p.name)
 def test_papermill_reads_every_parameter_the_runner_declares(notebook):
-    """A line papermill cannot parse (an '=' or '<' in its comment) makes it warn "Unable to parse
+    """A line papermill cannot parse (an '=' in its comment, say) makes it warn "Unable to parse
     line" and then "Passed unknown parameter" on every run, though the value is passed."""
     import jupytext
     from papermill.translators import PythonTranslator
