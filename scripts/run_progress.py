@@ -5,9 +5,10 @@
 
 A finished run is read from its CSV (``results/<profile>/runs/<cell>/``); a run still under way,
 or interrupted, from its last checkpoint (``runs/<profile>/rl/``, saved every ``checkpoint_every``
-env steps), since a run writes its CSV only when it ends. ``--out`` also writes the records of
-each seed found to ``DIR/<run_id>.csv`` and the table of steps to the target to
-``DIR/<cell>_steps_to_target.csv`` (one folder can gather the cells of an ablation). The cell's
+env steps), since a run writes its CSV only when it ends. Records of an earlier run of the cell,
+on another base policy file or other learning code, are named and left out. ``--out`` also
+writes the records of each seed found to ``DIR/<run_id>.csv`` and the table of steps to the
+target to ``DIR/<cell>_steps_to_target.csv`` (one folder can gather the cells of an ablation). The cell's
 settings come from params/04_residual_rl.yaml, with the ``-p`` overrides the cell's notebook was
 run with (as ``scripts/run_notebook.py`` takes them: ``-p seeds "[0, 1]"``).
 """
@@ -25,8 +26,8 @@ sys.path.insert(0, str(ROOT / "scripts"))
 from run_notebook import load_params  # noqa: E402
 
 from uarrl.experiments.layout import Layout  # noqa: E402
-from uarrl.experiments.results import read_run, steps_to_target  # noqa: E402
-from uarrl.experiments.runs import checkpointed_records, cell_specs  # noqa: E402
+from uarrl.experiments.results import run_records, steps_to_target  # noqa: E402
+from uarrl.experiments.runs import cell_specs  # noqa: E402
 from uarrl.io import atomic_path  # noqa: E402
 
 if __name__ == "__main__":
@@ -45,12 +46,10 @@ if __name__ == "__main__":
     layout = Layout(params["profile"], args.root)
     frames = []
     for spec in cell_specs(args.base, args.method, args.condition, params):
-        csv = layout.runs / spec.cell / f"{spec.run_id}.csv"
         try:
-            frame, state = (read_run(csv), "finished") if csv.is_file() else (checkpointed_records(spec, layout),
-                                                                              "under way")
-        except FileNotFoundError as err:
-            print(f"{spec.run_id}: {err}")
+            frame, state = run_records(spec, layout)
+        except (FileNotFoundError, ValueError) as err:
+            print(err)
             continue
         print(f"\n{spec.run_id} ({state}, {frame['step'].iloc[-1]} of {spec.total_steps} steps evaluated)")
         columns = ["step", "success_rate", *(["score"] if "score" in frame else []),  # Kitchen's normalized reward

@@ -9,8 +9,8 @@ from uarrl.datasets import write_robomimic
 from uarrl.datasets.generate_kitchen import generate_kitchen
 from uarrl.experiments.base_policies import BasePolicySpec, train_base_policy
 from uarrl.experiments.layout import Layout
-from uarrl.experiments.runs import (COLUMNS, RunSpec, calibrated_threshold, cell_specs, checkpointed_records,
-                                    run_experiment, run_experiments)
+from uarrl.experiments.results import run_records
+from uarrl.experiments.runs import COLUMNS, RunSpec, calibrated_threshold, cell_specs, run_experiment, run_experiments
 
 
 @pytest.fixture(scope="module")
@@ -229,13 +229,58 @@ def test_a_stale_checkpoint_is_not_resumed(setup, capsys):
 def test_the_records_of_a_run_under_way_are_read_from_its_checkpoint(setup):
     spec = RunSpec(base="lift-mlp", method="rpl", condition="under-way", total_steps=60, eval_every=20,
                    eval_episodes=1, checkpoint_every=1, horizon=HORIZON, sac=SAC)
-    with pytest.raises(FileNotFoundError, match="no checkpoint of lift-mlp_rpl_under-way_s0"):
-        checkpointed_records(spec, setup)
+    with pytest.raises(FileNotFoundError, match="lift-mlp_rpl_under-way_s0 has no records yet"):
+        run_records(spec, setup)
     final = run_experiment(spec, setup, device="cpu", progress=False)
+    done, state = run_records(spec, setup)
+    assert state == "finished"
+    pd.testing.assert_frame_equal(done, final, check_dtype=False)
+    (setup.runs / spec.cell / f"{spec.run_id}.csv").unlink()  # as if the run were still under way
+    saved, state = run_records(spec, setup)
     # the last checkpoint came at the last episode's end (step 60), before the final evaluation
-    saved = checkpointed_records(spec, setup)
+    assert state == "under way"
     assert saved["step"].tolist() == [0, 20, 40] and final["step"].tolist() == [0, 20, 40, 60]
     pd.testing.assert_frame_equal(saved, final.iloc[:3])
+
+
+def test_an_earlier_runs_records_are_not_taken_for_the_current_runs(setup, tmp_path):
+    import os
+    import shutil
+
+    layout = Layout("smoke", tmp_path / "workspace")
+    shutil.copytree(setup.root, layout.root)
+    spec = RunSpec(base="lift-mlp", method="rpl", condition="rerun", total_steps=40, eval_every=20,
+                   eval_episodes=1, checkpoint_every=1, horizon=HORIZON, sac=SAC)
+    csv, ckpt = layout.runs / spec.cell / f"{spec.run_id}.csv", layout.checkpoints / f"{spec.run_id}.pt"
+    run_experiment(spec, layout, device="cpu", progress=False)
+    earlier = {path: path.read_bytes() for path in (csv, csv.with_suffix(".json"), ckpt)}
+    # the base policy retrained: another file under the same name
+    base_spec = BasePolicySpec(task="lift", kind="mlp", dataset="mh", steps=6, policy_kwargs={"hidden_sizes": [8]})
+    policy, _ = train_base_policy(base_spec, layout.data, device="cpu", progress=False)
+    policy.save(layout.base_policies / "lift-mlp.pt", **policy.metadata)
+    with pytest.raises(ValueError, match=rf"earlier run's: {csv} \(another base policy\), {ckpt} \(another base policy\)"):
+        run_records(spec, layout)
+    # the rerun on the new base has checkpointed but not ended: the earlier run's CSV is still there
+    rerun = run_experiment(spec, layout, device="cpu", progress=False)
+    for path in (csv, csv.with_suffix(".json")):
+        path.write_bytes(earlier[path])
+    saved, state = run_records(spec, layout)
+    assert state == "under way"
+    pd.testing.assert_frame_equal(saved, rerun.iloc[:len(saved)])
+    # a run written before its JSON recorded the provenance: its CSV is current if newer than its base and checkpoint
+    settings = json.loads(csv.with_suffix(".json").read_text())
+    del settings["provenance"]
+    csv.with_suffix(".json").write_text(json.dumps(settings))
+    base = layout.base_policies / "lift-mlp.pt"
+    os.utime(csv, (ckpt.stat().st_mtime - 10,) * 2)
+    assert run_records(spec, layout)[1] == "under way"
+    os.utime(csv, (ckpt.stat().st_mtime + 10,) * 2)
+    assert run_records(spec, layout)[1] == "finished"
+    os.utime(base, (csv.stat().st_mtime + 10,) * 2)
+    assert run_records(spec, layout)[1] == "under way"
+    ckpt.unlink()
+    with pytest.raises(ValueError, match=rf"earlier run's: {csv} \(older than lift-mlp.pt\)"):
+        run_records(spec, layout)
 
 
 def test_run_progress_reads_finished_runs_and_runs_under_way(setup, tmp_path):
@@ -255,10 +300,10 @@ def test_run_progress_reads_finished_runs_and_runs_under_way(setup, tmp_path):
                             capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert "lift-mlp_rpl_s0 (finished" in result.stdout and "lift-mlp_rpl_s1 (under way" in result.stdout
-    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "lift-mlp_rpl_s1.csv"),
-                                  checkpointed_records(specs[1], setup), check_dtype=False)
+    under_way, _ = run_records(specs[1], setup)
+    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "lift-mlp_rpl_s1.csv"), under_way, check_dtype=False)
     table = pd.read_csv(tmp_path / f"{specs[0].cell}_steps_to_target.csv")
     assert table["seed"].tolist() == [0, 1]
     # the last evaluated step: the end for the finished seed, the last checkpoint's for the other
     assert table["budget_steps"].tolist() == [specs[0].total_steps,
-                                              int(checkpointed_records(specs[1], setup)["step"].iloc[-1])]
+                                              int(under_way["step"].iloc[-1])]

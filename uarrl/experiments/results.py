@@ -12,8 +12,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from uarrl.experiments.runs import COLUMNS
-from uarrl.io import atomic_path
+from uarrl.experiments.base_policies import BasePolicySpec
+from uarrl.experiments.layout import Layout
+from uarrl.experiments.runs import COLUMNS, RunSpec, provenance, records_frame
+from uarrl.io import atomic_path, load_checkpoint
+from uarrl.policies import load_policy
 
 REQUIRED = COLUMNS + ["condition", "run_id", "wall_s"]
 
@@ -31,6 +34,49 @@ def read_run(path: str | Path) -> pd.DataFrame:
     if missing:
         raise ValueError(f"run records {path} lack the columns {missing}; a run CSV has {REQUIRED}")
     return frame
+
+
+def run_records(spec: RunSpec, layout: Layout) -> tuple[pd.DataFrame, str]:
+    """``(records, state)`` of one run: ``"finished"``, read from its CSV, or ``"under way"``, read
+    from its last checkpoint (a run writes its CSV only when it ends, and checkpoints every
+    ``checkpoint_every`` steps; an interrupted run reads the same).
+
+    Records of an earlier run of the same cell, with another base policy file or other learning
+    code (:func:`uarrl.experiments.runs.provenance`), are not this run's: a CSV of an earlier run
+    beside a current checkpoint reads ``"under way"``; with neither current, a ValueError names
+    the files and what differs. FileNotFoundError when the run has saved nothing yet."""
+    now = provenance(spec, layout)
+    base = layout.base_policies / f"{spec.base}.pt"
+    csv = layout.runs / spec.cell / f"{spec.run_id}.csv"
+    ckpt = layout.checkpoints / f"{spec.run_id}.pt"
+    saved = load_checkpoint(ckpt, expected_kind="ResidualRun") if ckpt.is_file() else None
+
+    def changed(written: dict) -> str:
+        return "another " + " and ".join(k.replace("_", " ") for k in now if written.get(k) != now[k])
+
+    stale = {}  # path -> why its records are not this run's
+    if csv.is_file():
+        spec_path = csv.with_suffix(".json")
+        written = json.loads(spec_path.read_text()).get("provenance") if spec_path.is_file() else None
+        if written is None:  # a run from before the JSON recorded it: current if newer than its base and checkpoint
+            newer = [path.name for path in (base, ckpt) if path.is_file() and path.stat().st_mtime > csv.stat().st_mtime]
+            if newer:
+                stale[csv] = f"older than {' and '.join(newer)}"
+        elif written != now:
+            stale[csv] = changed(written)
+        if csv not in stale:
+            return read_run(csv), "finished"
+    if saved is not None:
+        written = saved["fingerprint"]["run"].get("provenance", {})
+        if written == now:
+            base_spec = BasePolicySpec(**load_policy(base).metadata["spec"])
+            return records_frame(spec, base_spec, saved["records"]), "under way"
+        stale[ckpt] = changed(written)
+    if not stale:
+        raise FileNotFoundError(f"{spec.run_id} has no records yet: no CSV at {csv}, no checkpoint at {ckpt}")
+    raise ValueError(f"{spec.run_id}: its records are an earlier run's: "
+                     + ", ".join(f"{path} ({why})" for path, why in stale.items())
+                     + f"; rerunning the cell starts it over on the current {base.name} and code")
 
 
 def load_cells(runs_dir: str | Path, cells: list[str]) -> pd.DataFrame:

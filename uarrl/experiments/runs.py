@@ -228,6 +228,15 @@ def method_parts(spec: RunSpec, base, base_spec: BasePolicySpec, layout: Layout,
     return (lambda obs_dim, act_dim: ibrl_rpl.make_agent(obs_dim, act_dim, **ibrl)), rpl.switch()
 
 
+def provenance(spec: RunSpec, layout: Layout) -> dict:
+    """What a run's results depend on besides its spec: the learning code and the base policy file.
+
+    A checkpoint holds it (a stale one is not resumed) and so does the run's JSON, so that
+    :func:`uarrl.experiments.results.run_records` can tell a cell's current records from an
+    earlier run's."""
+    return {"code": code_version(), "base_policy": file_sha256(layout.base_policies / f"{spec.base}.pt")}
+
+
 def run_experiment(spec: RunSpec, layout: Layout, device: str = "auto", progress: bool = True,
                    position: int = 0) -> pd.DataFrame:
     """Run (or resume) ``spec`` under ``layout``; write and return its evaluation records.
@@ -243,7 +252,7 @@ def run_experiment(spec: RunSpec, layout: Layout, device: str = "auto", progress
     cfg = RunConfig(total_steps=spec.total_steps, eval_every=spec.eval_every, eval_episodes=spec.eval_episodes,
                     seed=spec.seed, checkpoint_every=spec.checkpoint_every, progress=progress,
                     checkpoint_path=str(layout.checkpoints / f"{spec.run_id}.pt"),
-                    provenance={"code": code_version(), "base_policy": file_sha256(base_path)},
+                    provenance=provenance(spec, layout),
                     progress_desc=spec.run_id, progress_position=position,
                     eval_learner_only=spec.method == "policy-decorator")  # its own protocol too
     if spec.method == "dppo":  # on-policy: its own loop
@@ -265,7 +274,7 @@ def run_experiment(spec: RunSpec, layout: Layout, device: str = "auto", progress
     with atomic_path(folder / f"{spec.run_id}.csv") as tmp:
         frame.to_csv(tmp, index=False)
     with atomic_path(folder / f"{spec.run_id}.json") as tmp:
-        Path(tmp).write_text(json.dumps(asdict(spec), indent=2) + "\n")
+        Path(tmp).write_text(json.dumps({**asdict(spec), "provenance": cfg.provenance}, indent=2) + "\n")
     return frame
 
 
@@ -280,19 +289,6 @@ def records_frame(spec: RunSpec, base_spec: BasePolicySpec, records: list[dict])
         if "learner_return_mean" in frame:  # Policy Decorator's own protocol, residual always on
             frame["learner_score"] = normalized_score(task, frame["learner_return_mean"])
     return frame[COLUMNS + [c for c in frame.columns if c not in COLUMNS]]
-
-
-def checkpointed_records(spec: RunSpec, layout: Layout) -> pd.DataFrame:
-    """The records a run still under way has saved in its last checkpoint, as its CSV will hold them.
-
-    A long run writes its CSV only when it ends; this is how to read its curve before then (or
-    what an interrupted run had reached)."""
-    path = layout.checkpoints / f"{spec.run_id}.pt"
-    if not path.is_file():
-        raise FileNotFoundError(f"no checkpoint of {spec.run_id} at {path}: the run has not saved one yet")
-    records = load_checkpoint(path, expected_kind="ResidualRun")["records"]
-    base_spec = BasePolicySpec(**load_policy(layout.base_policies / f"{spec.base}.pt").metadata["spec"])
-    return records_frame(spec, base_spec, records)
 
 
 def _worker(args) -> pd.DataFrame:
