@@ -258,15 +258,24 @@ def test_an_earlier_runs_records_are_not_taken_for_the_current_runs(setup, tmp_p
     base_spec = BasePolicySpec(task="lift", kind="mlp", dataset="mh", steps=6, policy_kwargs={"hidden_sizes": [8]})
     policy, _ = train_base_policy(base_spec, layout.data, device="cpu", progress=False)
     policy.save(layout.base_policies / "lift-mlp.pt", **policy.metadata)
-    with pytest.raises(ValueError, match=rf"earlier run's: {csv} \(another base policy\), {ckpt} \(another base policy\)"):
+    with pytest.raises(ValueError, match=rf"earlier run's: {csv} \(another base policy file\), {ckpt} \(another base "
+                                         r"policy file\)"):
         run_records(spec, layout)
     # the rerun on the new base has checkpointed but not ended: the earlier run's CSV is still there
     rerun = run_experiment(spec, layout, device="cpu", progress=False)
+    latest = {path: path.read_bytes() for path in (csv, csv.with_suffix(".json"))}
     for path in (csv, csv.with_suffix(".json")):
         path.write_bytes(earlier[path])
     saved, state = run_records(spec, layout)
     assert state == "under way"
     pd.testing.assert_frame_equal(saved, rerun.iloc[:len(saved)])
+    # the rerun ended, and the learning code has changed since: still this base's run, the state says so
+    csv.write_bytes(latest[csv])
+    settings = json.loads(latest[csv.with_suffix(".json")])
+    csv.with_suffix(".json").write_text(json.dumps({**settings, "provenance": {**settings["provenance"], "code": "old"}}))
+    done, state = run_records(spec, layout)
+    assert state == "finished, with other learning code than the current"
+    pd.testing.assert_frame_equal(done, rerun, check_dtype=False)
     # a run written before its JSON recorded the provenance: its CSV is current if newer than its base and checkpoint
     settings = json.loads(csv.with_suffix(".json").read_text())
     del settings["provenance"]

@@ -41,20 +41,21 @@ def run_records(spec: RunSpec, layout: Layout) -> tuple[pd.DataFrame, str]:
     from its last checkpoint (a run writes its CSV only when it ends, and checkpoints every
     ``checkpoint_every`` steps; an interrupted run reads the same).
 
-    Records of an earlier run of the same cell, with another base policy file or other learning
-    code (:func:`uarrl.experiments.runs.provenance`), are not this run's: a CSV of an earlier run
-    beside a current checkpoint reads ``"under way"``; with neither current, a ValueError names
-    the files and what differs. FileNotFoundError when the run has saved nothing yet."""
+    Records of an earlier run of the cell on another base policy file (a retrained base under the
+    same name, :func:`uarrl.experiments.runs.provenance`) are not this run's: a CSV of an earlier
+    run beside a current checkpoint reads ``"under way"``; with neither current, a ValueError names
+    the files. Records of other learning code are returned, the state saying so (a rerun would
+    start over). FileNotFoundError when the run has saved nothing yet."""
     now = provenance(spec, layout)
     base = layout.base_policies / f"{spec.base}.pt"
     csv = layout.runs / spec.cell / f"{spec.run_id}.csv"
     ckpt = layout.checkpoints / f"{spec.run_id}.pt"
     saved = load_checkpoint(ckpt, expected_kind="ResidualRun") if ckpt.is_file() else None
 
-    def changed(written: dict) -> str:
-        return "another " + " and ".join(k.replace("_", " ") for k in now if written.get(k) != now[k])
+    def note(written: dict) -> str:
+        return "" if written.get("code") == now["code"] else ", with other learning code than the current"
 
-    stale = {}  # path -> why its records are not this run's
+    stale = {}  # path -> why its records are not of this base policy
     if csv.is_file():
         spec_path = csv.with_suffix(".json")
         written = json.loads(spec_path.read_text()).get("provenance") if spec_path.is_file() else None
@@ -62,21 +63,21 @@ def run_records(spec: RunSpec, layout: Layout) -> tuple[pd.DataFrame, str]:
             newer = [path.name for path in (base, ckpt) if path.is_file() and path.stat().st_mtime > csv.stat().st_mtime]
             if newer:
                 stale[csv] = f"older than {' and '.join(newer)}"
-        elif written != now:
-            stale[csv] = changed(written)
+        elif written.get("base_policy") != now["base_policy"]:
+            stale[csv] = "another base policy file"
         if csv not in stale:
-            return read_run(csv), "finished"
+            return read_run(csv), "finished" + note(written or now)
     if saved is not None:
         written = saved["fingerprint"]["run"].get("provenance", {})
-        if written == now:
+        if written.get("base_policy") == now["base_policy"]:
             base_spec = BasePolicySpec(**load_policy(base).metadata["spec"])
-            return records_frame(spec, base_spec, saved["records"]), "under way"
-        stale[ckpt] = changed(written)
+            return records_frame(spec, base_spec, saved["records"]), "under way" + note(written)
+        stale[ckpt] = "another base policy file"
     if not stale:
         raise FileNotFoundError(f"{spec.run_id} has no records yet: no CSV at {csv}, no checkpoint at {ckpt}")
     raise ValueError(f"{spec.run_id}: its records are an earlier run's: "
                      + ", ".join(f"{path} ({why})" for path, why in stale.items())
-                     + f"; rerunning the cell starts it over on the current {base.name} and code")
+                     + f"; rerunning the cell starts it over on the current {base.name}")
 
 
 def load_cells(runs_dir: str | Path, cells: list[str]) -> pd.DataFrame:
