@@ -6,11 +6,11 @@
 A finished run is read from its CSV (``results/<profile>/runs/<cell>/``); a run still under way,
 or interrupted, from its last checkpoint (``runs/<profile>/rl/``, saved every ``checkpoint_every``
 env steps), since a run writes its CSV only when it ends. Records of an earlier run of the cell,
-on another base policy file, are named and left out; those of other learning code are marked. ``--out`` also
-writes the records of each seed found to ``DIR/<run_id>.csv`` and the table of steps to the
-target to ``DIR/<cell>_steps_to_target.csv`` (one folder can gather the cells of an ablation). The cell's
-settings come from params/04_residual_rl.yaml, with the ``-p`` overrides the cell's notebook was
-run with (as ``scripts/run_notebook.py`` takes them: ``-p seeds "[0, 1]"``).
+on another base policy file, are named and left out; those of other learning code are marked.
+``--out`` also writes the records of each seed found to ``DIR/<run_id>.csv`` and the table of
+steps to the target to ``DIR/<cell>_steps_to_target.csv`` (one folder can gather the cells of an
+ablation). The cell's settings come from params/04_residual_rl.yaml, with the ``-p`` overrides
+the cell's notebook was run with (as ``scripts/run_notebook.py`` takes them: ``-p seeds "[0, 1]"``).
 """
 
 from __future__ import annotations
