@@ -272,7 +272,8 @@ def test_an_earlier_runs_records_are_not_taken_for_the_current_runs(setup, tmp_p
     # the rerun ended, and the learning code has changed since: still this base's run, the state says so
     csv.write_bytes(latest[csv])
     settings = json.loads(latest[csv.with_suffix(".json")])
-    csv.with_suffix(".json").write_text(json.dumps({**settings, "provenance": {**settings["provenance"], "code": "old"}}))
+    settings["provenance"]["code"] = "old"
+    csv.with_suffix(".json").write_text(json.dumps(settings))
     done, state = run_records(spec, layout)
     assert state == "finished, with other learning code than the current"
     pd.testing.assert_frame_equal(done, rerun, check_dtype=False)

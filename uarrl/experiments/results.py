@@ -60,7 +60,8 @@ def run_records(spec: RunSpec, layout: Layout) -> tuple[pd.DataFrame, str]:
         spec_path = csv.with_suffix(".json")
         written = json.loads(spec_path.read_text()).get("provenance") if spec_path.is_file() else None
         if written is None:  # a run from before the JSON recorded it: current if newer than its base and checkpoint
-            newer = [path.name for path in (base, ckpt) if path.is_file() and path.stat().st_mtime > csv.stat().st_mtime]
+            newer = [path.name for path in (base, ckpt)
+                     if path.is_file() and path.stat().st_mtime > csv.stat().st_mtime]
             if newer:
                 stale[csv] = f"older than {' and '.join(newer)}"
         elif written.get("base_policy") != now["base_policy"]:
