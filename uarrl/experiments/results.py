@@ -50,7 +50,6 @@ def run_records(spec: RunSpec, layout: Layout) -> tuple[pd.DataFrame, str]:
     base = layout.base_policies / f"{spec.base}.pt"
     csv = layout.runs / spec.cell / f"{spec.run_id}.csv"
     ckpt = layout.checkpoints / f"{spec.run_id}.pt"
-    saved = load_checkpoint(ckpt, expected_kind="ResidualRun") if ckpt.is_file() else None
 
     def note(written: dict) -> str:
         return "" if written.get("code") == now["code"] else ", with other learning code than the current"
@@ -68,7 +67,8 @@ def run_records(spec: RunSpec, layout: Layout) -> tuple[pd.DataFrame, str]:
             stale[csv] = "another base policy file"
         if csv not in stale:
             return read_run(csv), "finished" + note(written or now)
-    if saved is not None:
+    if ckpt.is_file():
+        saved = load_checkpoint(ckpt, expected_kind="ResidualRun")
         written = saved["fingerprint"]["run"].get("provenance", {})
         if written.get("base_policy") == now["base_policy"]:
             base_spec = BasePolicySpec(**load_policy(base).metadata["spec"])
