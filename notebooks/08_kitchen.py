@@ -13,7 +13,8 @@
 #
 # On Franka Kitchen the paper reports the normalized reward, the share of the four sub-tasks
 # an episode completes (D4RL's score; all four at once is rare). Curves are the mean over seeds
-# with a 95% band, from the run records of notebook 04 (`results/<profile>/runs/`); the dashed
+# with a 95% band, from the run records of notebook 04 (`results/<profile>/runs/`, or the folders
+# `records` names: the paper-profile records in git redraw its figures without the runs); the dashed
 # line is the base policy alone (notebook 02, its own evaluation episodes), the dotted one the
 # paper's base policy (0.69 on Kitchen Complete).
 #
@@ -31,6 +32,7 @@
 complete_panels = {"Kitchen Complete": {"ours (distance)": "kitchen-complete-diffusion_ours-distance"}}
 ablation_panels = {"Kitchen Partial": {"ours (distance)": "kitchen-partial-diffusion_ours-distance"}}
 target_score = 0.95  # report how many seeds reach this normalized reward
+records = None  # None: the run folders of notebook 04; or folders (under root) of records copied out of them
 profile = "quick"
 root = ".."
 
@@ -43,7 +45,7 @@ import seaborn as sns
 
 from uarrl.experiments.base_policies import PAPER_BASE_SCORE
 from uarrl.experiments.layout import Layout
-from uarrl.experiments.results import cell_settings, load_cells, summarize
+from uarrl.experiments.results import load_cells, summarize
 from uarrl.io import atomic_path
 from uarrl.plotting import panel_figure, save_figure
 
@@ -51,13 +53,13 @@ sns.set_theme(style="whitegrid")
 layout = Layout(profile, root)
 labels = {cell: label for panels in (complete_panels, ablation_panels) for curves in panels.values()
           for label, cell in curves.items()}
-frame = load_cells(layout.runs, list(labels))
+frame = load_cells(layout.runs, list(labels), None if records is None else [layout.root / f for f in records])
 
 
 def base_levels(fig, panels):
     """Mark each panel's base policy alone (and the paper's, where it reports one)."""
     for ax, curves in zip(fig.axes, panels.values()):
-        base = cell_settings(layout.runs, next(iter(curves.values())))["base"]
+        base = frame.loc[frame["cell"] == next(iter(curves.values())), "base_policy"].iloc[0]
         row = json.loads((layout.results / "base_policies" / f"{base}.json").read_text())["row"]
         ax.axhline(row["score"], color="black", ls="--", lw=1, label=f"base policy ({row['score']:.2f})")
         paper = PAPER_BASE_SCORE.get((row["task"], row["policy"]))

@@ -1,4 +1,5 @@
-"""Run records read back from ``results/<profile>/runs/<cell>/``, and the numbers reported from them.
+"""Run records read back from ``results/<profile>/runs/<cell>/`` (or from folders of records copied
+out of them), and the numbers reported from them.
 
 Every figure and table starts from :func:`load_cells`, which refuses a missing cell, an empty
 CSV or one without the run columns with one message naming the file.
@@ -81,14 +82,21 @@ def run_records(spec: RunSpec, layout: Layout) -> tuple[pd.DataFrame, str]:
                      + f"; rerunning the cell starts it over on the current {base.name}")
 
 
-def load_cells(runs_dir: str | Path, cells: list[str]) -> pd.DataFrame:
-    """The records of every seed of ``cells`` (folders under ``runs_dir``), with a ``cell`` column."""
+def load_cells(runs_dir: str | Path, cells: list[str], records: list[str | Path] | None = None) -> pd.DataFrame:
+    """The records of every seed of ``cells`` (folders under ``runs_dir``), with a ``cell`` column.
+
+    ``records``: folders of run CSVs copied out side by side (``<cell>_s<seed>.csv``, as the
+    paper-profile records in git, ``results/paper/kitchen_*_short/``), read instead of ``runs_dir``.
+    """
     frames = []
     for cell in cells:
-        paths = sorted((Path(runs_dir) / cell).glob(f"{cell}_s*.csv"))
+        folders = [Path(runs_dir) / cell] if records is None else [Path(f) for f in records]
+        # s[0-9]: cell "x_ours" must not take the runs of cell "x_ours_short" lying beside them
+        paths = sorted(p for folder in folders for p in folder.glob(f"{cell}_s[0-9]*.csv"))
         if not paths:
-            raise FileNotFoundError(f"no run records for {cell!r} in {Path(runs_dir) / cell}; "
-                                    f"run `dvc repro` (stage runs@{cell})")
+            hint = (f"run `dvc repro` (stage runs@{cell})" if records is None
+                    else "copy its records there (scripts/run_progress.py --out)")
+            raise FileNotFoundError(f"no run records for {cell!r} in {', '.join(map(str, folders))}; {hint}")
         frames += [read_run(p).assign(cell=cell) for p in paths]
     return pd.concat(frames, ignore_index=True)
 
