@@ -73,6 +73,7 @@ def test_cells_read_from_folders_of_copied_records(tmp_path):
     with pytest.raises(FileNotFoundError, match=r"no run records for 'z' in .*one, .*two; copy its records"):
         load_cells(tmp_path / "runs", ["z"], records=folders)
 
+
 def test_figure_is_saved_as_png_and_pdf_with_its_stamp(tmp_path):
     import matplotlib
     matplotlib.use("Agg")
