@@ -57,8 +57,11 @@ class GMMRNNPolicy(BasePolicy):
             std = torch.full_like(means, LOW_NOISE_STD)
         else:
             std = F.softplus(pre_std.unflatten(-1, (k, a))) + self.min_std
-        modes = Independent(Normal(means, std), 1)
-        return MixtureSameFamily(Categorical(logits=logits), modes), rnn_state
+        # no argument validation: the parameters are valid by construction (tanh, softplus + min_std),
+        # and torch's checks cost more than the mixture itself at the batch of one env step
+        modes = Independent(Normal(means, std, validate_args=False), 1, validate_args=False)
+        weights = Categorical(logits=logits, validate_args=False)
+        return MixtureSameFamily(weights, modes, validate_args=False), rnn_state
 
     def loss(self, obs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
         if obs.dim() != 3:
@@ -75,6 +78,9 @@ class GMMRNNPolicy(BasePolicy):
                 f"GMMRNNPolicy: got {len(obs)} observations but the rollout in progress has "
                 f"{self.rnn_state[0].shape[1]}; call reset() to start new episodes"
             )
-        mixture, self.rnn_state = self.distribution(obs[:, None], self.rnn_state, self.low_noise_eval)
+        # ATen's own LSTM kernel: for one step of a few environments oneDNN's costs ~5x more (1.7 vs
+        # 0.33 ms at batch 1 on one thread), and its float sums run in another order (actions ~1e-8 apart)
+        with torch.backends.mkldnn.flags(enabled=False, deterministic=None, allow_tf32=None, fp32_precision=None):
+            mixture, self.rnn_state = self.distribution(obs[:, None], self.rnn_state, self.low_noise_eval)
         self.rollout_step += 1
         return mixture.sample()[:, 0]
