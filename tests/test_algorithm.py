@@ -57,6 +57,31 @@ def test_resumed_run_reproduces_the_uninterrupted_run(base_policy, distance, tmp
     assert resumed[-1]["wall_s"] > resumed[0]["wall_s"]
 
 
+def test_a_run_updates_on_its_own_thread_count_and_gives_the_callers_back(base_policy, distance, monkeypatch):
+    from uarrl.agent import ResidualSAC
+
+    seen, update = [], ResidualSAC.update
+
+    def spy(self, *args, **kwargs):
+        seen.append(torch.get_num_threads())
+        return update(self, *args, **kwargs)
+
+    monkeypatch.setattr(ResidualSAC, "update", spy)
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        short_run(base_policy, distance)
+        assert torch.get_num_threads() == 2
+        assert seen and set(seen) == {1}  # RunConfig.threads: one, whatever the caller had
+        seen.clear()
+        short_run(base_policy, distance, threads=None)
+        assert set(seen) == {2}
+    finally:
+        torch.set_num_threads(before)
+    with pytest.raises(ValueError, match="RunConfig.threads"):
+        RunConfig(threads=0)
+
+
 def test_resume_with_other_settings_fails_clearly(base_policy, distance, tmp_path):
     short_run(base_policy, distance, tmp_path, total=300)
     other = SACConfig(hidden_sizes=(32, 32), batch_size=32, learning_starts=100, device="cpu", gamma=0.5)

@@ -42,7 +42,7 @@ from uarrl.agent import ResidualSAC, SACConfig
 from uarrl.buffer import ReplayBuffer
 from uarrl.gating import UncertaintyGate
 from uarrl.io import atomic_torch_save, load_checkpoint
-from uarrl.utils import progress_bar, seed_everything
+from uarrl.utils import keep_freed_memory, progress_bar, seed_everything, torch_threads
 
 
 @dataclass
@@ -61,11 +61,18 @@ class RunConfig:
     progress_desc: str = "residual RL"
     progress_position: int = 0  # line of the bar when runs share a terminal
     eval_learner_only: bool = False  # also evaluate with the learner acting at every step (no switch)
+    # torch CPU threads while the run goes (None: torch's setting). One: a 256-wide network's
+    # update gains little from a second thread (benchmarks/bench_loop.py), and the float sums'
+    # order, so every number, depends on the thread count: one run alone gives the numbers it
+    # gives beside others
+    threads: int | None = 1
 
     def __post_init__(self):
         for name in ("total_steps", "eval_every", "eval_episodes", "checkpoint_every"):
             if getattr(self, name) < 1:
                 raise ValueError(f"RunConfig.{name} must be >= 1, got {getattr(self, name)}")
+        if self.threads is not None and self.threads < 1:
+            raise ValueError(f"RunConfig.threads must be >= 1 or None, got {self.threads}")
 
 
 class CheckpointMismatch(ValueError):
@@ -187,69 +194,71 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
             f"base policy dims (obs {base.obs_dim}, act {base.act_dim}) do not match the "
             f"environment's (obs {obs_dim}, act {act_dim})"
         )
-    seed_everything(cfg.seed)
-    agent = make_agent(obs_dim, act_dim)
-    hp = agent.cfg
-    buffer = ReplayBuffer(obs_dim, act_dim, hp.buffer_size, seed=cfg.seed)
-    eval_base, eval_switch = copy.deepcopy(base), copy.deepcopy(switch)  # own recurrent state
-    ckpt, fingerprint, (step, episode, records, stats, wall_before) = start_or_resume(cfg, agent, switch, buffer,
-                                                                                   resume)
-    started = time.perf_counter()
+    with torch_threads(cfg.threads):
+        seed_everything(cfg.seed)
+        keep_freed_memory()  # no page faults per update (Linux)
+        agent = make_agent(obs_dim, act_dim)
+        hp = agent.cfg
+        buffer = ReplayBuffer(obs_dim, act_dim, hp.buffer_size, seed=cfg.seed)
+        eval_base, eval_switch = copy.deepcopy(base), copy.deepcopy(switch)  # own recurrent state
+        ckpt, fingerprint, (step, episode, records, stats, wall_before) = start_or_resume(cfg, agent, switch, buffer,
+                                                                                       resume)
+        started = time.perf_counter()
 
-    def wall() -> float:  # seconds spent in this run, summed over resumes
-        return wall_before + time.perf_counter() - started
-    next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
+        def wall() -> float:  # seconds spent in this run, summed over resumes
+            return wall_before + time.perf_counter() - started
+        next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
 
-    def record(at_step: int) -> None:
-        result = evaluate(eval_env, eval_base, agent, eval_switch, at_step, cfg.eval_episodes, cfg.seed)
-        if cfg.eval_learner_only:
-            learner = evaluate(eval_env, eval_base, agent, None, at_step, cfg.eval_episodes, cfg.seed)
-            result.update(learner_success_rate=learner["success_rate"], learner_return_mean=learner["return_mean"])
-        about = switch.describe(at_step)
-        records.append({"step": at_step, **result, **about, "episodes": episode, **stats.summary(),
-                        "wall_s": wall()})
-        shown = {k: f"{v:.3g}" for k, v in about.items() if not math.isnan(v)}  # Policy Decorator has no tau
-        bar.set_postfix(success=result["success_rate"], **shown, refresh=False)
+        def record(at_step: int) -> None:
+            result = evaluate(eval_env, eval_base, agent, eval_switch, at_step, cfg.eval_episodes, cfg.seed)
+            if cfg.eval_learner_only:
+                learner = evaluate(eval_env, eval_base, agent, None, at_step, cfg.eval_episodes, cfg.seed)
+                result.update(learner_success_rate=learner["success_rate"], learner_return_mean=learner["return_mean"])
+            about = switch.describe(at_step)
+            records.append({"step": at_step, **result, **about, "episodes": episode, **stats.summary(),
+                            "wall_s": wall()})
+            shown = {k: f"{v:.3g}" for k, v in about.items() if not math.isnan(v)}  # Policy Decorator has no tau
+            bar.set_postfix(success=result["success_rate"], **shown, refresh=False)
 
-    bar = progress_bar(total=cfg.total_steps, initial=step, desc=cfg.progress_desc, disable=not cfg.progress,
-                       mininterval=cfg.progress_mininterval, position=cfg.progress_position)
-    s, a_b = start_episode(env, base, switch, episode_seed(cfg.seed, 0, episode))  # a_b ~ pi_b(s_0)
-    while step < cfg.total_steps:
-        if step % cfg.eval_every == 0:
+        bar = progress_bar(total=cfg.total_steps, initial=step, desc=cfg.progress_desc, disable=not cfg.progress,
+                           mininterval=cfg.progress_mininterval, position=cfg.progress_position)
+        s, a_b = start_episode(env, base, switch, episode_seed(cfg.seed, 0, episode))  # a_b ~ pi_b(s_0)
+        while step < cfg.total_steps:
+            if step % cfg.eval_every == 0:
+                record(step)
+                stats = TrainStats()
+            a, from_base = agent.act(s[None], a_b[None])  # a_r ~ pi_r(s_t); ours: a = clip(a_b + a_r)
+            burn_in = step < hp.critic_burn_in  # critic-only burn-in: execute the base action
+            # Eq. 5: the switch compares U(s_t) (Eq. 3 or 4) with tau (Eq. 6) for ours.
+            learner_acts = not burn_in and switch(s, step)
+            a_c = a[0] if learner_acts else a_b
+            s_next, r, terminated, truncated, info = env.step(a_c)
+            a_b_next = base.act(s_next[None])[0]  # a'_b ~ pi_b(s_t+1), executed next if not done
+            # Success terminates (no bootstrap); a time-out only truncates, so terminated stays 0
+            # unless the authors' time-out-as-terminal is asked for (a probe of issue 5).
+            buffer.add(s, a_c, a_b, r, s_next, a_b_next, terminated or (hp.timeout_terminal and truncated))
+            step += 1
+            stats.steps += 1
+            stats.base_steps += int(not learner_acts or bool(from_base[0]))
+
+            if step >= hp.learning_starts and len(buffer) >= hp.batch_size:
+                for _ in range(hp.utd_ratio):  # Eqs. 9-11
+                    update_actor = not burn_in and agent.num_updates % hp.actor_every == 0
+                    stats.add_losses(agent.update(buffer.sample(hp.batch_size, agent.device), update_actor))
+
+            if terminated or truncated:
+                episode += 1
+                if ckpt is not None and step >= next_checkpoint:
+                    save_run(ckpt, fingerprint, step, episode, records, stats, agent, buffer, wall())
+                    next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
+                s, a_b = start_episode(env, base, switch, episode_seed(cfg.seed, 0, episode))
+            else:
+                s, a_b = s_next, a_b_next
+            bar.update()
+        if not records or records[-1]["step"] != step:
             record(step)
-            stats = TrainStats()
-        a, from_base = agent.act(s[None], a_b[None])  # a_r ~ pi_r(s_t); ours: a = clip(a_b + a_r)
-        burn_in = step < hp.critic_burn_in  # critic-only burn-in: execute the base action
-        # Eq. 5: the switch compares U(s_t) (Eq. 3 or 4) with tau (Eq. 6) for ours.
-        learner_acts = not burn_in and switch(s, step)
-        a_c = a[0] if learner_acts else a_b
-        s_next, r, terminated, truncated, info = env.step(a_c)
-        a_b_next = base.act(s_next[None])[0]  # a'_b ~ pi_b(s_t+1), executed next if not done
-        # Success terminates (no bootstrap); a time-out only truncates, so terminated stays 0
-        # unless the authors' time-out-as-terminal is asked for (a probe of issue 5).
-        buffer.add(s, a_c, a_b, r, s_next, a_b_next, terminated or (hp.timeout_terminal and truncated))
-        step += 1
-        stats.steps += 1
-        stats.base_steps += int(not learner_acts or bool(from_base[0]))
-
-        if step >= hp.learning_starts and len(buffer) >= hp.batch_size:
-            for _ in range(hp.utd_ratio):  # Eqs. 9-11
-                update_actor = not burn_in and agent.num_updates % hp.actor_every == 0
-                stats.add_losses(agent.update(buffer.sample(hp.batch_size, agent.device), update_actor))
-
-        if terminated or truncated:
-            episode += 1
-            if ckpt is not None and step >= next_checkpoint:
-                save_run(ckpt, fingerprint, step, episode, records, stats, agent, buffer, wall())
-                next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
-            s, a_b = start_episode(env, base, switch, episode_seed(cfg.seed, 0, episode))
-        else:
-            s, a_b = s_next, a_b_next
-        bar.update()
-    if not records or records[-1]["step"] != step:
-        record(step)
-    bar.close()
-    return records, agent
+        bar.close()
+        return records, agent
 
 
 def start_or_resume(cfg: RunConfig, agent, switch, buffer, resume: bool):
@@ -265,8 +274,8 @@ def start_or_resume(cfg: RunConfig, agent, switch, buffer, resume: bool):
 def fingerprint_of(agent, cfg: RunConfig, switch) -> dict:
     """Settings a resumed run must share with the run that wrote the checkpoint."""
     run_cfg = {k: v for k, v in asdict(cfg).items()
-               if k not in ("total_steps", "checkpoint_path") and not k.startswith("progress")}
-    # the device is where, not what, a run learns: a CPU checkpoint resumes on a GPU ("auto" or "cuda")
+               if k not in ("total_steps", "checkpoint_path", "threads") and not k.startswith("progress")}
+    # the device and the thread count are where, not what, a run learns: a CPU checkpoint resumes on a GPU
     agent_cfg = {k: v for k, v in asdict(agent.cfg).items() if k != "device"}
     return {"agent": type(agent).__name__, "config": agent_cfg, "run": run_cfg, "switch": repr(switch)}
 

@@ -16,7 +16,7 @@ import torch
 
 from uarrl.algorithm import episode_seed, play_episode
 from uarrl.io import atomic_path
-from uarrl.utils import progress_bar
+from uarrl.utils import progress_bar, torch_threads
 
 _worker: dict = {}  # inside a worker process: its env and policy
 
@@ -52,14 +52,13 @@ def rollouts(task: str, policy, episodes: int = 50, seed: int = 0, workers: int 
     jobs = [(seed, i, record_obs) for i in range(episodes)]
     bar = dict(total=episodes, desc=desc, disable=not progress, mininterval=5.0)
     if workers == 1:
-        threads = torch.get_num_threads()
-        _init_worker(task, policy, horizon)
-        try:  # _play reseeds torch per episode: fork, so the caller's generator goes on as with workers
-            with torch.random.fork_rng(devices=[]):
-                return list(progress_bar(iterable=map(_play, jobs), **bar))
-        finally:
-            _worker.pop("env").close()
-            torch.set_num_threads(threads)
+        with torch_threads(torch.get_num_threads()):  # _init_worker sets one thread
+            _init_worker(task, policy, horizon)
+            try:  # _play reseeds torch per episode: fork, so the caller's generator goes on as with workers
+                with torch.random.fork_rng(devices=[]):
+                    return list(progress_bar(iterable=map(_play, jobs), **bar))
+            finally:
+                _worker.pop("env").close()
     with mp.get_context("spawn").Pool(workers, initializer=_init_worker, initargs=(task, policy, horizon)) as pool:
         return list(progress_bar(iterable=pool.imap(_play, jobs), **bar))
 

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import dataclasses
 import multiprocessing as mp
 import os
 import random
+import sys
 
 import numpy as np
 import torch
@@ -23,6 +26,38 @@ def seed_everything(seed: int) -> None:
     random.seed(seed)
     np.random.seed(seed)
     torch.manual_seed(seed)
+
+
+@contextlib.contextmanager
+def torch_threads(threads: int | None):
+    """Run the block with ``threads`` torch CPU threads (None: leave torch's setting), then restore."""
+    before = torch.get_num_threads()
+    if threads is not None:
+        torch.set_num_threads(threads)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
+
+
+def keep_freed_memory() -> bool:
+    """Stop glibc's malloc from handing freed memory straight back to the kernel; True if set.
+
+    Every SAC update allocates and frees the same few hundred 256 KB activations and gradients.
+    By default glibc serves blocks that size with ``mmap`` and trims the heap top on ``free``,
+    so each update maps fresh pages again: about 430 page faults and 1.4 ms of system time per
+    update at batch 256 on this project's 2-core machine (``benchmarks/bench_loop.py``). Keeping
+    the heap (the same as ``MALLOC_MMAP_THRESHOLD_`` and ``MALLOC_TRIM_THRESHOLD_`` set before the
+    process starts) removes them and changes no number. Elsewhere than glibc it does nothing.
+    """
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+    except OSError:  # musl and other C libraries: their own policy
+        return False
+    m_trim_threshold, m_mmap_threshold = -1, -3  # <malloc.h>
+    return bool(libc.mallopt(m_mmap_threshold, 32 << 20)) and bool(libc.mallopt(m_trim_threshold, 1 << 30))
 
 
 def check_obs(obs: np.ndarray, obs_dim: int, who: str) -> np.ndarray:
