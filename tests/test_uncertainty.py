@@ -10,14 +10,34 @@ def brute_force_min_dist(data, queries):
     return np.sqrt(((queries[:, None, :] - data[None, :, :]) ** 2).sum(-1)).min(axis=1)
 
 
-def test_eq3_matches_brute_force_on_normalised_states(rng):
+@pytest.mark.parametrize("search", ["kdtree", "brute"])
+def test_eq3_matches_brute_force_on_normalised_states(rng, search):
     data = rng.normal(size=(3000, 7)) * rng.uniform(0.1, 50, size=7) + rng.normal(size=7) * 10
     queries = rng.normal(size=(200, 7)) * 20
     # chunk_size smaller than the dataset exercises the chunked search
-    metric = DistanceToData(data, chunk_size=257)
+    metric = DistanceToData(data, chunk_size=257, search=search)
+    assert metric.search == search
     mean, std = data.mean(0), data.std(0)
     expected = brute_force_min_dist((data - mean) / std, (queries - mean) / std)
     np.testing.assert_allclose(metric(queries), expected, rtol=1e-5, atol=1e-5)
+
+
+@pytest.mark.parametrize("variant", ["eq3", "authors"])
+def test_kdtree_and_brute_force_give_the_same_numbers(rng, variant):
+    """Both searches recompute the distance from the row they found, so where they find the same
+    row (no exact ties in continuous data) they agree to the bit; on-data queries give 0."""
+    data = rng.normal(size=(5000, 19)).cumsum(axis=0)  # trajectory-like: correlated neighbours
+    queries = np.concatenate([data[rng.integers(0, len(data), 50)] + rng.normal(size=(50, 19)) * 0.3,
+                              data[:10]])
+    tree = DistanceToData(data, variant=variant, search="kdtree")
+    brute = DistanceToData(data, variant=variant, search="brute", chunk_size=1000)
+    np.testing.assert_array_equal(tree(queries), brute(queries))
+    np.testing.assert_array_equal(tree(queries[-10:]), np.zeros(10, np.float32))
+
+
+def test_unknown_search_raises():
+    with pytest.raises(ValueError, match="nearest-neighbour search"):
+        DistanceToData(np.zeros((3, 2)), search="faiss")
 
 
 def test_eq3_is_zero_on_dataset_states_and_hand_value():

@@ -25,10 +25,20 @@ class DistanceToData:
 
     States are normalised with the dataset's own per-dimension mean and standard deviation
     (the normaliser is part of the object and saved with it), so no single large-valued
-    feature dominates the distance. The search is exact brute force, batched over queries and
-    chunked over the dataset so that a 1M x 60 dataset fits in memory: candidate nearest rows
-    come from the ``|q|^2 + |d|^2 - 2 q.d`` expansion (one matrix multiply), and the reported
-    distance is recomputed directly from the winning row, so it carries no cancellation error.
+    feature dominates the distance. The nearest row is found exactly, by one of two searches:
+
+    * ``"brute"`` (the default): every row, batched over queries and chunked over the dataset so
+      that a 1M x 60 dataset fits in memory; candidate rows come from the ``|q|^2 + |d|^2 - 2 q.d``
+      expansion (one matrix multiply). Its cost depends only on the dataset's size: on one CPU
+      thread about 0.5 ms per query at 50k x 23 states and 20-33 ms at 1M x 60; on a GPU a fraction.
+    * ``"kdtree"``: scipy's exact k-d tree (``cKDTree``). Its cost depends on how far the query
+      lies from the data: for states within about 0.1 std of a dataset state 0.07 ms (50k x 23) and
+      0.2 ms (1M x 60), but 5 ms and 240-350 ms for states 1 std out, exactly where the residual
+      acts (``benchmarks/bench_distance.py``). Worth it for states near the data, e.g. scoring
+      the base policy's own rollouts against a large dataset.
+
+    Either way the reported distance is recomputed directly from the winning row, so it carries
+    no cancellation error and both searches return the same numbers.
 
     ``variant="authors"`` reproduces the authors' released code instead: the *squared*
     distance divided by the number of dataset rows, on raw (unnormalised) observations by
@@ -45,6 +55,7 @@ class DistanceToData:
         normalize: bool | None = None,
         chunk_size: int = 16384,
         device: str = "auto",
+        search: Literal["brute", "kdtree"] = "brute",
         *,
         mean: np.ndarray | None = None,
         std: np.ndarray | None = None,
@@ -59,6 +70,8 @@ class DistanceToData:
             raise ValueError("DistanceToData: the dataset states contain NaN or inf")
         if variant not in ("eq3", "authors"):
             raise ValueError(f"unknown distance variant {variant!r}; choose 'eq3' or 'authors'")
+        if search not in ("brute", "kdtree"):
+            raise ValueError(f"unknown nearest-neighbour search {search!r}; choose 'brute' or 'kdtree'")
         self.variant = variant
         self.normalize = (variant == "eq3") if normalize is None else bool(normalize)
         self.chunk_size = int(chunk_size)
@@ -76,7 +89,13 @@ class DistanceToData:
         self.std = torch.as_tensor(std, dtype=torch.float32).to(self.device)
         self.states = torch.as_tensor(states).to(self.device)
         self._data = (self.states - self.mean) / self.std
-        self._sq_norms = (self._data**2).sum(dim=1)
+        self.search = search
+        if search == "kdtree":
+            from scipy.spatial import cKDTree
+
+            self._tree = cKDTree(self._data.cpu().numpy())
+        else:
+            self._sq_norms = (self._data**2).sum(dim=1)
 
     def __deepcopy__(self, memo):
         return self
@@ -88,13 +107,16 @@ class DistanceToData:
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         obs = check_obs(obs, self.obs_dim, "DistanceToData")
         q = (torch.as_tensor(obs, device=self.device) - self.mean) / self.std
-        # Query blocks x dataset chunks bound the distance matrix to 1024 x chunk_size floats.
-        sq_dist = torch.cat([self._min_sq_dist(block) for block in q.split(1024)])
+        if self.search == "kdtree":
+            nearest = torch.as_tensor(self._tree.query(q.cpu().numpy(), k=1)[1], device=self.device)
+        else:  # query blocks x dataset chunks bound the distance matrix to 1024 x chunk_size floats
+            nearest = torch.cat([self._nearest(block) for block in q.split(1024)])
+        sq_dist = ((q - self._data[nearest]) ** 2).sum(dim=1)  # exact, from the winning row
         if self.variant == "authors":
             return (sq_dist / self.num_states).cpu().numpy()
         return sq_dist.sqrt().cpu().numpy()
 
-    def _min_sq_dist(self, q: torch.Tensor) -> torch.Tensor:
+    def _nearest(self, q: torch.Tensor) -> torch.Tensor:
         q_sq = (q**2).sum(dim=1, keepdim=True)
         best = torch.full((q.shape[0],), float("inf"), device=self.device)
         best_idx = torch.zeros(q.shape[0], dtype=torch.long, device=self.device)
@@ -105,7 +127,7 @@ class DistanceToData:
             better = value < best
             best = torch.where(better, value, best)
             best_idx = torch.where(better, idx + start, best_idx)
-        return ((q - self._data[best_idx]) ** 2).sum(dim=1)  # exact, from the winning row
+        return best_idx
 
     def state_dict(self) -> dict:
         return {
@@ -121,13 +143,14 @@ class DistanceToData:
         atomic_torch_save(self.state_dict(), path)
 
     @classmethod
-    def load(cls, path: str | Path, device: str = "auto") -> "DistanceToData":
+    def load(cls, path: str | Path, device: str = "auto", search: str = "brute") -> "DistanceToData":
         state = load_checkpoint(path, expected_kind="DistanceToData")
         return cls(
             state["states"].numpy(),
             state["variant"],
             state["normalize"],
             device=device,
+            search=search,
             mean=state["mean"].numpy(),
             std=state["std"].numpy(),
         )
