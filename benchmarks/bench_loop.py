@@ -30,6 +30,7 @@ settings and the table; the table is printed as Markdown.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import platform
@@ -165,6 +166,32 @@ def describe(tree: Path) -> str:
     return commit + ("+uncommitted" if dirty else "")
 
 
+@contextlib.contextmanager
+def checkouts(refs: list[str]):
+    """``[(label, path)]``: this checkout, then each ref checked out into a temporary worktree
+    (removed afterwards), for child processes that import ``uarrl`` from ``path``."""
+    with tempfile.TemporaryDirectory() as tmp:
+        trees = [("this checkout", ROOT)]
+        try:
+            for ref in refs:
+                path = Path(tmp) / f"tree{len(trees)}"
+                git("worktree", "add", "--detach", str(path), ref)
+                trees.append((ref, path))
+            yield trees
+        finally:
+            for _, path in trees[1:]:
+                git("worktree", "remove", "--force", str(path))
+
+
+def command_line() -> str:
+    """This invocation as a reader would type it: no path of this machine (``--root``'s value)."""
+    argv, shown = sys.argv[1:], []
+    for i, arg in enumerate(argv):
+        if arg != "--root" and (i == 0 or argv[i - 1] != "--root"):
+            shown.append(arg)
+    return " ".join(["python", f"benchmarks/{Path(sys.argv[0]).name}", *shown])
+
+
 def measure(tree: Path, runs: int, args) -> list[dict]:
     """``runs`` children side by side on ``tree``; their JSON reports."""
     threads = max(1, (os.cpu_count() or 1) // runs)
@@ -228,25 +255,16 @@ def main() -> None:
         return child(args)
 
     results = []
-    with tempfile.TemporaryDirectory() as tmp:
-        trees = [("this checkout", ROOT)]
-        for ref in args.against:
-            path = Path(tmp) / f"tree{len(trees)}"
-            git("worktree", "add", "--detach", str(path), ref)
-            trees.append((ref, path))
-        try:
-            labels = {label: describe(path) for label, path in trees}
-            for mode in args.modes:
-                for label, path in trees:
-                    started = time.perf_counter()
-                    reports = measure(path, 1 if mode == "alone" else 2, args)
-                    results.append({"tree": label, "commit": labels[label], "mode": mode, **summarise(reports)})
-                    print(f"{label} ({labels[label]}) {mode}: {results[-1]['steps_per_s']:.1f} env steps/s, "
-                          f"{results[-1]['steps_per_cpu_s']:.1f} per CPU-second "
-                          f"({time.perf_counter() - started:.0f} s)", flush=True)
-        finally:
-            for label, path in trees[1:]:
-                git("worktree", "remove", "--force", str(path))
+    with checkouts(args.against) as trees:
+        labels = {label: describe(path) for label, path in trees}
+        for mode in args.modes:
+            for label, path in trees:
+                started = time.perf_counter()
+                reports = measure(path, 1 if mode == "alone" else 2, args)
+                results.append({"tree": label, "commit": labels[label], "mode": mode, **summarise(reports)})
+                print(f"{label} ({labels[label]}) {mode}: {results[-1]['steps_per_s']:.1f} env steps/s, "
+                      f"{results[-1]['steps_per_cpu_s']:.1f} per CPU-second "
+                      f"({time.perf_counter() - started:.0f} s)", flush=True)
     print(table(results))
     for mode in args.modes:
         rows = [r for r in results if r["mode"] == mode]
@@ -258,7 +276,7 @@ def main() -> None:
                                                    "base", "device", "sac")}
         import torch
 
-        record = {"command": "python benchmarks/bench_loop.py " + " ".join(sys.argv[1:]), "settings": settings,
+        record = {"command": command_line(), "settings": settings,
                   "machine": {"cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(),
                               "torch": torch.__version__},
                   "results": results}

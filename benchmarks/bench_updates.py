@@ -1,12 +1,14 @@
 """ResidualSAC updates per second next to a bare SAC update of the same sizes, in one run.
 
-    python benchmarks/bench_updates.py [--obs 23 --act 7 --hidden 256 --batch 256 --threads 1 2 --ibrl 256 1024]
+    python benchmarks/bench_updates.py [--obs 23 --act 7 --hidden 256 --batch 256 --threads 1 2 --ibrl 256 1024 \
+        --ensemble 10]
 
 The bare update is the textbook SAC step (twin critics, tanh-Gaussian actor, automatic
 temperature) written inline with the same layers and optimiser, so the difference is the cost
 of ResidualSAC itself: the a_b + a_r critic input, clipping and the NaN checks. ``--ibrl``
 also times IBRL's update (5 LayerNorm critics, TD3 actor) at those widths: IBRL's own 1024
-and the 256 the CPU runs use.
+and the 256 the CPU runs use. ``--ensemble N`` times ResidualSAC with the authors' critic ensemble
+(N critics, the target's minimum over a random 2) against the 2-critic update, alternately.
 """
 
 from __future__ import annotations
@@ -105,6 +107,7 @@ def main():
     p.add_argument("--batch", type=int, default=256)
     p.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     p.add_argument("--ibrl", type=int, nargs="*", default=[256, 1024], help="IBRL widths to time")
+    p.add_argument("--ensemble", type=int, nargs="*", default=[10], help="critic-ensemble sizes to time")
     p.add_argument("--seconds", type=float, default=10.0)
     p.add_argument("--device", default="auto")
     p.add_argument("--out", type=Path, default=Path("results/benchmarks/updates.json"))
@@ -129,6 +132,15 @@ def main():
             ibrl = IBRL(args.obs, args.act, IBRLConfig(hidden_sizes=(hidden,) * 2, batch_size=args.batch,
                                                       device=args.device))
             rows[-1][f"ibrl_{hidden}_updates_per_s"] = round(rate(lambda: ibrl.update(b), args.seconds / 2), 1)
+        for n in args.ensemble:
+            config = SACConfig(hidden_sizes=(args.hidden,) * 2, batch_size=args.batch, num_critics=n,
+                               critic_subset=2, device=args.device)
+            ensemble = ResidualSAC(args.obs, args.act, config)
+            pairs = [(rate(lambda: agent.update(b), args.seconds / 4),
+                      rate(lambda: ensemble.update(b), args.seconds / 4)) for _ in range(2)]
+            two, many = max(p[0] for p in pairs), max(p[1] for p in pairs)
+            rows[-1][f"ensemble_{n}_updates_per_s"] = round(many, 1)
+            rows[-1][f"ensemble_{n}_cost_vs_2_critics"] = round(two / many, 2)
         print(rows[-1], flush=True)
     result = {"sizes": vars(args) | {"out": str(args.out)}, "machine": platform.processor() or platform.machine(),
               "torch": torch.__version__, "rows": rows}
