@@ -84,13 +84,13 @@ def main():
                     per_call = (time.perf_counter() - start) / args.repeats
                     rows.append({"data": kind, "states": len(data), "dim": data.shape[1], "search": search,
                                  "noise": noise, "batch": batch, "device": str(metric.device),
-                                 "ms_per_call": round(per_call * 1e3, 3), "ms_per_query": round(per_call * 1e3 / batch, 4),
-                                 "build_s": round(build, 2)})
+                                 "ms_per_call": round(per_call * 1e3, 3),
+                                 "ms_per_query": round(per_call * 1e3 / batch, 4), "build_s": round(build, 2)})
                     print(rows[-1], flush=True)
             del metric
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    record = {"command": "python benchmarks/bench_distance.py " + " ".join(sys.argv[1:]), "threads": args.threads, "torch": torch.__version__,
-              "processor": platform.processor() or platform.machine(), "rows": rows}
+    record = {"command": "python benchmarks/bench_distance.py " + " ".join(sys.argv[1:]), "threads": args.threads,
+              "torch": torch.__version__, "processor": platform.processor() or platform.machine(), "rows": rows}
     tmp = args.out.with_suffix(".tmp")
     tmp.write_text(json.dumps(record, indent=2) + "\n")
     tmp.replace(args.out)

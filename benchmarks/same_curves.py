@@ -110,6 +110,8 @@ def main() -> None:
         procs = {}
         for label, tree in trees:  # both trees at once: their 2 x seeds runs share the cores
             commits[label] = describe(tree)
+            if list(commits.values()).count(commits[label]) > 1:
+                raise SystemExit(f"same_curves: {args.against} is this checkout's commit; compare two commits")
             root = layout_root(Path(tmp) / f"tree{len(procs)}", args.root)
             cmd = [sys.executable, str(Path(__file__).resolve()), "--child", "--layout-root", str(root),
                    "--condition", "code-" + commits[label].split("+")[0], *sys.argv[1:]]
