@@ -59,7 +59,8 @@ def main():
     p.add_argument("--batches", type=int, nargs="+", default=[1, 256])
     p.add_argument("--searches", nargs="+", default=["kdtree", "brute"])
     p.add_argument("--noise", type=float, nargs="+", default=[0.1, 1.0])
-    p.add_argument("--repeats", type=int, default=50)
+    p.add_argument("--repeats", type=int, default=50, help="calls per cell, at most")
+    p.add_argument("--seconds", type=float, default=3.0, help="stop repeating a cell after this long")
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--device", default="auto")
     p.add_argument("--out", type=Path, default=Path("results/benchmarks/distance.json"))
@@ -78,10 +79,11 @@ def main():
                     rows_ = data[rng.integers(0, len(data), batch)]
                     queries = rows_ + rng.normal(size=rows_.shape).astype(np.float32) * noise * scale
                     metric(queries)  # warm-up
-                    start = time.perf_counter()
-                    for _ in range(args.repeats):
+                    start, calls = time.perf_counter(), 0
+                    while calls < args.repeats and (calls == 0 or time.perf_counter() - start < args.seconds):
                         metric(queries)
-                    per_call = (time.perf_counter() - start) / args.repeats
+                        calls += 1
+                    per_call = (time.perf_counter() - start) / calls
                     rows.append({"data": kind, "states": len(data), "dim": data.shape[1], "search": search,
                                  "noise": noise, "batch": batch, "device": str(metric.device),
                                  "ms_per_call": round(per_call * 1e3, 3),
