@@ -43,6 +43,16 @@ def loop_section() -> str:
             out.append(f"- {mode}: {rows[0]['commit']} / {r['commit']} = "
                        f"**{rows[0]['steps_per_s'] / r['steps_per_s']:.2f}x** env steps/s, "
                        f"**{rows[0]['steps_per_cpu_s'] / r['steps_per_cpu_s']:.2f}x** env steps per CPU-second")
+    out += ["", "How to read it: `alone` is one run started with both cores as torch threads (the old code used "
+            "them, burning about 1.7 cores; the new one takes `RunConfig.threads` = 1), `pair` two seeds side by "
+            "side with one thread each, as notebook 04 runs a cell. Per CPU-second the lone run doubled: the "
+            "second thread bought nothing inside the loop (the old code's update took longer on two threads "
+            "alone than on one thread in the pair), and the base action, now on ATen's LSTM kernel, halved. In "
+            "the pair the gain is only the base action and the malloc setting: what is left is the SAC update, "
+            "bound by its 256x256 matrix multiplies at about the core's peak (`bench_updates.py`), and the "
+            "robosuite step (its controller runs in Python 25 times per step), so twice the steps per "
+            "core-second there needs a cheaper update (fewer or smaller matrix multiplies) or environment. "
+            "Checkpoints cost under 0.01 ms per step: the buffer is saved only as far as it is filled."]
     return "\n".join(out) + "\n"
 
 
@@ -92,7 +102,15 @@ def distance_section() -> str:
         if r["batch"] == 1:
             cells.setdefault((r["data"], r["states"], r["dim"], r["noise"]), {})[r["search"]] = r["ms_per_query"]
     for (data, n, dim, noise), ms in cells.items():
-        out.append(f"| {n:,} x {dim} | {data} | {noise} | {ms.get('brute', '')} | {ms.get('kdtree', '')} |")
+        out.append(f"| {n:,} x {dim} | {data} | {noise} | {ms.get('brute', float('nan')):.3g} | "
+                   f"{ms.get('kdtree', float('nan')):.3g} |")
+    out += ["", "The target was one query at 1M x 60 under 5% of an environment step (about 0.35 ms at this "
+            "machine's 7 ms Lift step). The k-d tree meets it for states near the data and brute force never "
+            "does; for states far from the data, where the gate opens and the residual acts, the tree is ten "
+            "times slower than brute force, which is bound by reading the whole dataset once per query. So "
+            "brute force stays the default (`DistanceToData(search='brute')`) and the tree is an option "
+            "(`search='kdtree'`); on the paper's dataset sizes (Lift's 15,585 x 19 above) either costs a few "
+            "percent of a step at most. A GPU (brute force is one matrix multiply) is the way to large datasets."]
     return "\n".join(out) + "\n"
 
 
