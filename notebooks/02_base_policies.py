@@ -23,7 +23,7 @@
 # diffusion on Franka Kitchen Complete a normalized reward (completed sub-tasks / 4) of 0.69.
 # What sets a policy's strength (dataset, filter key, number of demonstrations, steps) is a
 # spec in `params/02_base_policies.yaml`; the values there were chosen with
-# `benchmarks/base_policy_sweep.py` on evaluation seed 0, and the success here is measured on
+# `studies/base_policy_sweep.py` on evaluation seed 0, and the success here is measured on
 # other episodes (`eval_seed`). This notebook trains one policy (`name`); the pipeline runs it
 # once per policy, and notebook 03 gathers them into `results/base_policies.csv`.
 

@@ -1,7 +1,7 @@
 # Parameters of notebooks/02_base_policies.py (the policy `name` comes from the DVC foreach).
 # One spec per base policy (uarrl.experiments.base_policies.BasePolicySpec): dataset ph/mh,
 # optional filter_key and num_demos, behaviour-cloning steps, ensemble size. Chosen with
-# benchmarks/base_policy_sweep.py (evaluation seed 0) to start near the paper's base success;
+# studies/base_policy_sweep.py (evaluation seed 0) to start near the paper's base success;
 # measured on eval_seed.
 policies:
   lift-gmm: {task: lift, kind: gmm, dataset: mh, filter_key: train, steps: 1000}

@@ -1,3 +1,5 @@
+import math
+
 import numpy as np
 import pytest
 import torch
@@ -115,7 +117,7 @@ def test_critic_subset_takes_the_min_over_a_random_subset_and_the_actor_the_mean
     assert targets == {0.0, 1.0, 2.0}
     constant_critics(agent.critics, [0.0, 1.0, 2.0, 5.0])
     agent.actor = FixedActor()
-    loss, _ = agent.actor_loss(batch)  # Eq. 11 with the ensemble mean 2, not the min 0
+    loss, *_ = agent.actor_loss(batch)  # Eq. 11 with the ensemble mean 2, not the min 0
     torch.testing.assert_close(loss, (agent.alpha * -1.3 - 2.0).detach())
     with pytest.raises(ValueError, match="critic_subset"):
         SACConfig(num_critics=2, critic_subset=3)
@@ -157,12 +159,13 @@ def test_actor_step_leaves_critics_and_burn_in_leaves_actor():
 
     agent.critic_opt.zero_grad(set_to_none=True)
     agent.critics.requires_grad_(False)
-    loss, _ = agent.actor_loss(batch)
+    loss, *_ = agent.actor_loss(batch)
     loss.backward()
     assert all(p.grad is None for p in agent.critics.parameters())
     agent.critics.requires_grad_(True)
     info = agent.update(batch, update_actor=True)
-    assert {"critic_loss", "actor_loss", "alpha", "entropy"} <= info.keys()
+    assert {"critic_loss", "actor_loss", "alpha", "entropy", "abs_a_r"} <= info.keys()
+    assert 0 < info["abs_a_r"] < 1  # |tanh(u)| of the sampled residual
     assert not all(torch.equal(a, b) for a, b in zip(actor_before, agent.actor.parameters()))
 
 
@@ -204,3 +207,28 @@ def test_bad_input_raises_clear_errors():
     batch["reward"][0] = float("nan")
     with pytest.raises(FloatingPointError, match="critic loss is nan"):
         agent.update(batch)
+
+
+def test_init_log_std_sets_the_exploration_noise_everywhere_and_equal_bounds_fix_it():
+    torch.manual_seed(0)
+    obs = torch.randn(4096, OBS)
+    default = make_agent()
+    small = make_agent(init_log_std=math.log(0.1))
+    # pre-squash u = mean + std * eps with mean 0 at the start: its spread is std
+    for agent, low, high in ((default, 0.3, 3.0), (small, 0.09, 0.11)):
+        a_r, _ = agent.actor(obs)
+        spread = torch.atanh(a_r.clamp(-0.999999, 0.999999)).std().item()
+        assert low < spread < high, (agent.cfg.init_log_std, spread)
+    fixed = make_agent(init_log_std=-2.0, log_std_bounds=(-2.0, -2.0))
+    for _ in range(20):  # the head's weights move, the std it gives does not
+        fixed.update(make_batch(), update_actor=True)
+    assert fixed.actor.log_std.weight.abs().sum() > 0
+    u = torch.atanh(fixed.actor(obs)[0].clamp(-0.999999, 0.999999))
+    mean = torch.atanh(fixed.actor(obs, deterministic=True)[0])
+    assert abs((u - mean).std().item() - math.exp(-2.0)) < 0.005
+
+
+@pytest.mark.parametrize("bad", [{"init_log_std": 3.0}, {"log_std_bounds": (1.0, -1.0)}])
+def test_log_std_settings_outside_their_bounds_are_refused(bad):
+    with pytest.raises(ValueError, match="log_std"):
+        SACConfig(**bad)

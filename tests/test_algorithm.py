@@ -141,6 +141,14 @@ def test_time_out_as_terminal_when_asked(base_policy, distance, stored):
     np.testing.assert_array_equal(terminated, np.tile([0, 0, 1], 100))
 
 
+def test_the_authors_episode_ends_bootstrap_successes_and_end_time_outs(base_policy, distance, stored):
+    sac = SACConfig(hidden_sizes=(32, 32), batch_size=32, learning_starts=100, device="cpu",
+                    timeout_terminal=True, success_terminal=False)
+    short_run(base_policy, distance, total=600, sac=sac)
+    rewards, terminated = np.array(stored).T
+    assert rewards.sum() > 0 and np.all(terminated[rewards == 1.0] == 0)
+
+
 def test_dims_mismatch_between_base_and_env(base_policy, distance):
     class Wrong:
         obs_dim, act_dim = 3, 2

@@ -68,3 +68,18 @@ def test_returns_to_go_splits_episodes_at_terminations_and_time_outs(rng):
     G, ended = returns_to_go({k: v[: len(buffer)] for k, v in buffer.data.items()}, gamma=0.5)
     np.testing.assert_allclose(G, [0.25, 0.5, 1.0, 0.5, 0.0, 0.5, 1.0])
     assert ended.tolist() == [True] * 3 + [False] * 4
+
+
+def test_returns_to_go_reads_the_authors_episode_ends(rng):
+    # their flags: the success (reward 1) is stored unterminated, the time-out terminated
+    states = [rng.normal(size=3) for _ in range(7)]
+    buffer = ReplayBuffer(3, 2, 20)
+    for ids, rewards, timed_out in (([0, 1, 2, 3], [0, 0, 1], False), ([4, 5, 6], [0, 0], True)):
+        for j, r in enumerate(rewards):
+            last = j == len(rewards) - 1
+            buffer.add(states[ids[j]], np.zeros(2), np.zeros(2), r, states[ids[j + 1]], np.zeros(2), timed_out and last)
+    data = {k: v[: len(buffer)] for k, v in buffer.data.items()}
+    G, ended = returns_to_go(data, gamma=0.5, success_terminal=False)
+    np.testing.assert_allclose(G, [0.25, 0.5, 1.0, 0.0, 0.0])
+    assert ended.tolist() == [True] * 3 + [False] * 2
+    assert returns_to_go(data, gamma=0.5)[1].tolist() == [False] * 3 + [True] * 2  # read as if correct

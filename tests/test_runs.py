@@ -3,6 +3,7 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 from helpers import ROOT, load_runner, synthetic
 from uarrl.datasets import write_robomimic
@@ -11,6 +12,7 @@ from uarrl.experiments.base_policies import BasePolicySpec, train_base_policy
 from uarrl.experiments.layout import Layout
 from uarrl.experiments.results import run_records
 from uarrl.experiments.runs import COLUMNS, RunSpec, calibrated_threshold, cell_specs, run_experiment, run_experiments
+from uarrl.experiments.studies import critic_vs_return, load_grid, study_specs, summarize_study
 
 
 @pytest.fixture(scope="module")
@@ -317,3 +319,60 @@ def test_run_progress_reads_finished_runs_and_runs_under_way(setup, tmp_path):
     # the last evaluated step: the end for the finished seed, the last checkpoint's for the other
     assert table["budget_steps"].tolist() == [specs[0].total_steps,
                                               int(under_way["step"].iloc[-1])]
+
+
+def test_a_study_keeps_its_runs_apart_and_reads_its_critic(setup):
+    layout = Layout("smoke", setup.root, study="probe")
+    spec = RunSpec(base="lift-mlp", method="rpl", condition="std0.1", total_steps=60, eval_every=30,
+                   eval_episodes=1, checkpoint_every=10, sac={**SAC, "init_log_std": -2.3}, horizon=HORIZON)
+    frame = run_experiment(spec, layout, device="cpu", progress=False)
+    assert (setup.root / "results/smoke/studies/probe/runs" / spec.cell / f"{spec.run_id}.csv").is_file()
+    assert (setup.root / "runs/smoke/studies/probe" / f"{spec.run_id}.pt").is_file()
+    assert not (setup.runs / spec.cell).exists()  # not in the pipeline's folders
+    assert frame["abs_a_r"].iloc[-1] < 0.3  # the residual starts with a small noise (std 0.1)
+    critic = critic_vs_return(layout.checkpoints / f"{spec.run_id}.pt", window=25)
+    assert critic["step_from"].tolist() == [0, 25, 50] and critic["step_to"].iloc[-1] == 60  # 10-step episodes
+    assert critic["learner_share"].eq(1.0).all()  # RPL: the residual acts at every step
+    assert np.isfinite(critic["Q_timeout"]).all()  # 10-step episodes time out
+    critic.to_csv(layout.runs / spec.cell / f"critic_{spec.run_id}.csv", index=False)
+    row = summarize_study(layout.runs).iloc[0]
+    assert (row["method"], row["setting"], row["seeds"], row["budget_steps"]) == ("rpl", "std0.1", 1, 60)
+    assert row["last_Q_timeout"] == pytest.approx(critic["Q_timeout"].iloc[-1])
+
+
+def test_a_study_summary_counts_steps_to_target_last_three_and_lowest(tmp_path):
+    for seed, success in ((0, [0.7, 0.2, 0.96, 1.0, 0.9]), (1, [0.6, 0.5, 0.8, 0.9, 0.7])):
+        frame = pd.DataFrame({"task": "lift", "base": "gmm", "method": "rpl", "metric": "none", "seed": seed,
+                              "step": [0, 10_000, 20_000, 30_000, 40_000], "success_rate": success,
+                              "base_action_fraction": 0.0, "tau": np.nan, "condition": "a", "run_id": f"c_s{seed}",
+                              "wall_s": 1.0, "entropy": [np.nan, 4.0 + seed, 3.0, 2.0 + seed, 1.0],
+                              "abs_a_r": [np.nan, 0.5, 0.4, 0.3, 0.2]})
+        (tmp_path / "c").mkdir(exist_ok=True)
+        frame.to_csv(tmp_path / "c" / f"c_s{seed}.csv", index=False)
+        (tmp_path / "c" / f"c_s{seed}.json").write_text(json.dumps({"method": "rpl", "condition": "a", "sac": {}}))
+    row = summarize_study(tmp_path).iloc[0]
+    assert (row["seeds_at_target"], row["mean_steps_to_target"]) == (1, 20_000)
+    assert row["last3_mean"] == pytest.approx(((0.96 + 1.0 + 0.9) / 3 + (0.8 + 0.9 + 0.7) / 3) / 2)
+    assert row["last3_min_seed"] == pytest.approx(0.8)
+    assert (row["lowest"], row["lowest_mean"]) == (pytest.approx(0.2), pytest.approx(0.35))
+    assert (row["entropy_10k"], row["entropy_30k"], row["abs_a_r_30k"]) == (4.5, 2.5, 0.3)
+    assert np.isnan(row["last_Q_success"])  # no critic file: not made up
+
+
+def test_the_study_grids_load_and_build_their_runs():
+    grids = yaml.safe_load((ROOT / "studies/grids.yaml").read_text())
+    params = load_runner().load_params(ROOT / "params/04_residual_rl.yaml", [["profile", "paper"]],
+                                       ROOT / "params/profile.yaml")
+    for name in grids:
+        grid = load_grid(ROOT / "studies/grids.yaml", name)
+        specs = study_specs(grid, params)
+        assert len(specs) == len(grid["methods"]) * len(grid["settings"]) * len(grid["seeds"])
+        assert {s.base for s in specs} == {grid["base"]} and {s.total_steps for s in specs} == {grid["total_steps"]}
+    first = next(iter(grids))
+    specs = study_specs(load_grid(ROOT / "studies/grids.yaml", first), params, seeds=[7], steps=123,
+                        only=[next(iter(grids[first]["settings"]))])
+    assert [(s.seed, s.total_steps) for s in specs] == [(7, 123)] * len(grids[first]["methods"])
+    with pytest.raises(ValueError, match="unknown settings"):
+        study_specs(grids[first], params, only=["nope"])
+    with pytest.raises(ValueError, match="no study grid 'nope'"):
+        load_grid(ROOT / "studies/grids.yaml", "nope")

@@ -60,12 +60,19 @@ class SACConfig:
     critic_input: str = "combined"
     residual_scale: float = 1.0  # Policy Decorator's bound alpha on the residual (ours: 1)
     backup_entropy: bool = True  # keep the -alpha log pi term of Eq. 9 (the authors drop it)
-    log_std_bounds: tuple[float, float] = (-5.0, 2.0)
+    log_std_bounds: tuple[float, float] = (-5.0, 2.0)  # equal bounds fix the exploration std
+    # None: the log-std head's default initialisation (a pre-squash std near 1, a_r near uniform
+    # in [-1, 1]); a number starts log std there in every state (zero weights), e.g. log 0.1
+    init_log_std: float | None = None
     utd_ratio: int = 1  # critic updates per environment step
     actor_every: int = 1  # one actor + temperature update per this many critic updates
     learning_starts: int = 1000  # environment steps before the first update
     critic_burn_in: int = 0  # first steps: execute a_b only and update only the critic
-    timeout_terminal: bool = False  # store time-outs as terminal, as the authors' code does (a bug, REFERENCE §2)
+    # How transitions that end an episode are stored. Correct (the defaults): success terminal,
+    # a time-out bootstrapped. The authors' code did the opposite (time-outs terminal, successes
+    # bootstrapped: docs/authors_code.md); both flags flipped reproduce it, for comparison only.
+    timeout_terminal: bool = False
+    success_terminal: bool = True
     buffer_size: int = 1_000_000
     device: str = "auto"
 
@@ -84,6 +91,11 @@ class SACConfig:
                              f"{self.critic_subset} and {self.num_critics}")
         self.hidden_sizes = tuple(self.hidden_sizes)
         self.log_std_bounds = tuple(self.log_std_bounds)
+        low, high = self.log_std_bounds
+        if not low <= high:
+            raise ValueError(f"SACConfig.log_std_bounds must be (low, high) with low <= high, got {self.log_std_bounds}")
+        if self.init_log_std is not None and not low <= self.init_log_std <= high:
+            raise ValueError(f"SACConfig.init_log_std {self.init_log_std} lies outside log_std_bounds {self.log_std_bounds}")
 
 
 def mlp(in_dim: int, hidden: tuple[int, ...], layer_norm: bool, out_dim: int | None = None) -> nn.Sequential:
@@ -122,6 +134,9 @@ class ResidualActor(nn.Module):
         self.log_std = nn.Linear(cfg.hidden_sizes[-1], act_dim)
         nn.init.zeros_(self.mean.weight)
         nn.init.zeros_(self.mean.bias)
+        if cfg.init_log_std is not None:
+            nn.init.zeros_(self.log_std.weight)
+            nn.init.constant_(self.log_std.bias, cfg.init_log_std)
         self.log_std_min, self.log_std_max = cfg.log_std_bounds
 
     def forward(self, obs: torch.Tensor, deterministic: bool = False):
@@ -208,13 +223,14 @@ class ResidualSAC:
         q = q_values(self.critics, batch["obs"], taken)
         return ((q - y) ** 2).mean(dim=1).sum()  # sum over critics i of J_Q(phi_i)
 
-    def actor_loss(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
+    def actor_loss(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Eq. 11's loss, and the sampled ``log pi_r(a_r | s)`` and ``a_r`` (detached, for the logs)."""
         a_r, log_prob = self.actor(batch["obs"])  # a_r ~ pi_r(. | s)
         q = q_values(self.critics, batch["obs"], self.critic_action(a_r, batch["a_b"]))
         # SAC: the min of its critics; an ensemble with a target subset (REDQ): the mean of all
         q = q.min(dim=0).values if self.cfg.critic_subset is None else q.mean(dim=0)
         # Eq. 11 (as a loss to minimise): alpha log pi_r(a_r | s) - Q(s, a_r + a_b)
-        return (self.alpha.detach() * log_prob - q).mean(), log_prob.detach()
+        return (self.alpha.detach() * log_prob - q).mean(), log_prob.detach(), a_r.detach()
 
     def update(self, batch: dict[str, torch.Tensor], update_actor: bool = True) -> dict[str, float]:
         """One critic step (Eq. 10), optionally one actor (Eq. 11) and temperature step, then Polyak."""
@@ -227,7 +243,7 @@ class ResidualSAC:
 
         if update_actor:
             self.critics.requires_grad_(False)  # the actor step must not move the critics
-            actor_loss, log_prob = self.actor_loss(batch)
+            actor_loss, log_prob, a_r = self.actor_loss(batch)
             check_finite("ResidualSAC", "actor", actor_loss, self.num_updates)
             self.actor_opt.zero_grad(set_to_none=True)
             actor_loss.backward()
@@ -237,7 +253,8 @@ class ResidualSAC:
             self.alpha_opt.zero_grad(set_to_none=True)
             alpha_loss.backward()
             self.alpha_opt.step()
-            info.update(actor_loss=actor_loss.item(), alpha=self.alpha.item(), entropy=-log_prob.mean().item())
+            info.update(actor_loss=actor_loss.item(), alpha=self.alpha.item(), entropy=-log_prob.mean().item(),
+                        abs_a_r=a_r.abs().mean().item())  # how far the sampled residual moves a_b
 
         with torch.no_grad():  # target networks: phi' <- (1 - polyak) phi' + polyak phi
             for p_targ, p in zip(self.target_critics.parameters(), self.critics.parameters()):

@@ -13,14 +13,15 @@ baselines (:mod:`uarrl.baselines`) run in it unchanged:
 * the *agent* proposes the learner's action, ``agent.act(s, a_b) -> (a, from_base)``
   (ResidualSAC: ``clip(a_b + a_r)``, Eq. 1; IBRL: the higher-valued of its own and a_b), and
   learns from replayed batches, ``agent.update(batch, update_actor)``; its ``cfg`` carries
-  ``learning_starts, batch_size, utd_ratio, actor_every, critic_burn_in, timeout_terminal, buffer_size``;
+  ``learning_starts, batch_size, utd_ratio, actor_every, critic_burn_in, timeout_terminal, success_terminal,
+  buffer_size``;
 * the *switch* decides per step whether the learner's action or a_b is executed,
   ``switch(s, step) -> bool`` (ours: Eq. 5's ``U(s) >= tau``, :class:`uarrl.gating.UncertaintyGate`;
   Policy Decorator: a coin with probability min(step / H, 1)); ``switch.reset(seed)`` starts an
   episode, ``switch.describe(step)`` is what a record logs about it (tau).
 
 Success terminates an episode (no bootstrap); the horizon truncates it (bootstrap from s'), unless
-``timeout_terminal`` stores time-outs as terminal as the authors' code did (for comparison only).
+``timeout_terminal`` and ``success_terminal=False`` store them as the authors' code did (for comparison only).
 A run checkpoints at episode ends (networks, optimisers, buffer, RNG states, step) and a
 resumed run reproduces the uninterrupted run's numbers exactly: every episode's reset is
 seeded from (seed, episode index), and the checkpoint is written before the next reset.
@@ -93,7 +94,7 @@ class TrainStats:
 
     def summary(self) -> dict[str, float]:
         out = {"train_base_action_fraction": self.base_steps / self.steps if self.steps else math.nan}
-        for k in ("critic_loss", "actor_loss", "alpha", "entropy"):
+        for k in ("critic_loss", "actor_loss", "alpha", "entropy", "abs_a_r"):
             out[k] = float(np.mean(self.losses[k])) if self.losses.get(k) else math.nan
         return out
 
@@ -234,9 +235,10 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
             a_c = a[0] if learner_acts else a_b
             s_next, r, terminated, truncated, info = env.step(a_c)
             a_b_next = base.act(s_next[None])[0]  # a'_b ~ pi_b(s_t+1), executed next if not done
-            # Success terminates (no bootstrap); a time-out only truncates, so terminated stays 0
-            # unless the authors' time-out-as-terminal is asked for (a probe of issue 5).
-            buffer.add(s, a_c, a_b, r, s_next, a_b_next, terminated or (hp.timeout_terminal and truncated))
+            # Success terminates (no bootstrap); a time-out only truncates, so its transition is not
+            # terminal, unless the authors' episode ends (time-outs terminal, successes not) are asked for.
+            terminal = (terminated and hp.success_terminal) or (truncated and hp.timeout_terminal)
+            buffer.add(s, a_c, a_b, r, s_next, a_b_next, terminal)
             step += 1
             stats.steps += 1
             stats.base_steps += int(not learner_acts or bool(from_base[0]))

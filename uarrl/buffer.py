@@ -74,7 +74,8 @@ class ReplayBuffer:
         self.rng.bit_generator.state = state["rng"]
 
 
-def returns_to_go(data: dict[str, np.ndarray], gamma: float) -> tuple[np.ndarray, np.ndarray]:
+def returns_to_go(data: dict[str, np.ndarray], gamma: float,
+                  success_terminal: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """The discounted return G_t = r_t + gamma G_t+1 reached after each stored transition, and
     whether its episode ended in termination (success), for rows in collection order (a
     buffer's ``data`` before it wraps).
@@ -82,6 +83,8 @@ def returns_to_go(data: dict[str, np.ndarray], gamma: float) -> tuple[np.ndarray
     An episode ends at a terminated row or where the next row does not start at this row's s'
     (a time-out). On a timed-out episode G_t is a lower bound: its rewards after the time limit
     were never collected. Used to check a critic's values against what actually happened.
+    ``success_terminal=False`` reads a buffer stored with the authors' episode ends (SACConfig's
+    flags: time-outs terminal, successes not): there a success is an unterminated end with a reward.
     """
     obs, next_obs, reward, terminated = (np.asarray(data[k]) for k in ("obs", "next_obs", "reward", "terminated"))
     n = len(obs)
@@ -91,7 +94,8 @@ def returns_to_go(data: dict[str, np.ndarray], gamma: float) -> tuple[np.ndarray
     g, success = 0.0, False
     for t in range(n - 1, -1, -1):
         if ends[t]:
-            g, success = 0.0, bool(terminated[t] > 0)
+            g = 0.0
+            success = bool(terminated[t] > 0) if success_terminal else bool(terminated[t] == 0 and reward[t] > 0)
         g = reward[t] + gamma * g
         G[t], ended[t] = g, success
     return G, ended

@@ -63,6 +63,7 @@ class IBRLConfig:
     learning_starts: int = 1000
     critic_burn_in: int = 0
     timeout_terminal: bool = False  # as SACConfig's
+    success_terminal: bool = True  # as SACConfig's
     buffer_size: int = 1_000_000
     device: str = "auto"
 

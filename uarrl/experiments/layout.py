@@ -7,8 +7,10 @@ Every pipeline stage reads and writes under its profile's folders, so the ``quic
     data/<profile>/kitchen_<complete|partial|mixed>.hdf5   Franka Kitchen datasets (01_kitchen)
     runs/<profile>/base_policies/<name>.pt        base policies (notebook 02)
     runs/<profile>/rl/<run_id>.pt                 residual-RL checkpoints (notebook 04)
+    runs/<profile>/studies/<study>/<run_id>.pt    a learner study's checkpoints (studies/run_study.py)
     runs/<profile>/notebooks/*.ipynb              executed notebooks
     results/<profile>/calibration/<name>.json     U per metric of a base policy (notebook 03)
+    results/<profile>/studies/<study>/runs/<cell>/  a learner study's run records, committed
     results/<profile>/...                         small tables, committed
     figures/<profile>/...                         figures, committed
 """
@@ -25,11 +27,14 @@ PROFILES = ("quick", "paper", "smoke")
 class Layout:
     profile: str
     root: Path = Path(".")
+    study: str | None = None  # a learner study keeps its runs apart from the pipeline's
 
     def __post_init__(self):
         if self.profile not in PROFILES:
             raise ValueError(f"unknown profile {self.profile!r}; choose one of {PROFILES}")
         object.__setattr__(self, "root", Path(self.root))
+        if self.study is not None and not self.study.replace("-", "").replace("_", "").isalnum():
+            raise ValueError(f"a study name is letters, digits, '-' and '_', got {self.study!r}")
 
     @property
     def data(self) -> Path:
@@ -41,6 +46,8 @@ class Layout:
 
     @property
     def checkpoints(self) -> Path:
+        if self.study is not None:
+            return self.root / "runs" / self.profile / "studies" / self.study
         return self.root / "runs" / self.profile / "rl"
 
     @property
@@ -50,6 +57,8 @@ class Layout:
     @property
     def runs(self) -> Path:
         """One folder per run cell (base, method, condition) holding a CSV per seed."""
+        if self.study is not None:
+            return self.results / "studies" / self.study / "runs"
         return self.results / "runs"
 
     @property

@@ -1,6 +1,6 @@
 """Exploratory: how fast a GMM-RNN base policy learns Lift from the generated MH data.
 
-    python benchmarks/bc_gmm_lift.py [--dataset data/lift_mh.hdf5 --steps 6000 --every 1500]
+    python studies/bc_gmm_lift.py [--dataset data/lift_mh.hdf5 --steps 6000 --every 1500]
 
 Trains GMMRNNPolicy (default sizes, stochastic sampling) with train_bc and prints the success
 over 20 seeded episodes every ``--every`` steps. Needs `dvc repro demonstrations` first.

@@ -1,6 +1,6 @@
 """How a base policy's success grows with behaviour-cloning steps: the data behind the specs.
 
-    python benchmarks/base_policy_sweep.py --task can --kind gmm --dataset mh --steps 6000 --every 1000 \
+    python studies/base_policy_sweep.py --task can --kind gmm --dataset mh --steps 6000 --every 1000 \
         [--filter-key worse --num-demos 100 --lr 1e-3 --lr-min 1e-4 --episodes 30 --ensemble 1 --data-dir data/paper --out sweep.json]
 
 Trains one spec (uarrl.experiments.base_policies) and every ``--every`` steps evaluates the policy

@@ -1,6 +1,6 @@
 """Success of the scripted Franka Kitchen demonstrator per sub-task, and kitchen env speed.
 
-    python benchmarks/kitchen_demonstrator.py [--episodes 50 --seed 0 --out results/kitchen_demonstrator.json]
+    python studies/kitchen_demonstrator.py [--episodes 50 --seed 0 --out results/kitchen_demonstrator.json]
 
 Over ``--episodes`` seeded episodes each (seeds ``seed, seed + 1, ...``; all of the script's
 randomness comes from them, the start state is fixed as in D4RL):
@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 from pathlib import Path
 
@@ -32,7 +33,8 @@ from uarrl.envs import make
 from uarrl.envs.kitchen import HORIZON, TASK_ELEMENTS, completed
 from uarrl.io import atomic_path
 
-from bench_env import single  # benchmarks/ is on the path when a script here runs
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+from bench_env import single  # noqa: E402  (the environment-speed benchmark)
 
 
 def done_steps(episode, elements) -> dict[str, int | None]:

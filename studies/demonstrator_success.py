@@ -1,6 +1,6 @@
 """Success rate and episode length of the scripted demonstrators, per task and operator.
 
-    python benchmarks/demonstrator_success.py [--tasks lift can square --operators proficient better-1 ...
+    python studies/demonstrator_success.py [--tasks lift can square --operators proficient better-1 ...
                                                --episodes 100 --seed 0 --workers 2]
 
 Each (task, operator) rolls out ``--episodes`` seeded attempts with

@@ -1,7 +1,7 @@
 """Where does a Kitchen Complete diffusion base stop? The step at which each sub-task is done, for
 the demonstrations and for the behaviour-cloned policy's rollouts (optionally past the 280-step limit).
 
-    python benchmarks/kitchen_subtasks.py --steps 20000 --episodes 20 --horizon 600 [--lr 1e-3 --lr-min 1e-4 --data-dir data/paper]
+    python studies/kitchen_subtasks.py --steps 20000 --episodes 20 --horizon 600 [--lr 1e-3 --lr-min 1e-4 --data-dir data/paper]
 
 Trains one diffusion member on ``<data-dir>/kitchen_complete.hdf5`` (512 x 3, the given steps and lr; one
 thread), plays ``--episodes`` seeded episodes of ``--horizon`` steps and prints, per sub-task, how

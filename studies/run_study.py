@@ -1,0 +1,59 @@
+"""Run a learner study: every method x setting x seed of a grid in studies/grids.yaml.
+
+    python studies/run_study.py h1-noise [--seeds 0 1] [--steps 60000] [--only std0.1 ...] \
+        [--workers 2] [--root .]
+
+The runs use the paper profile's demonstrations, base policy and calibration under ``--root``
+(`dvc repro` with profile paper, or notebooks 01-03 on the base) and notebook 04's paper-profile
+settings (decay rate, the baselines'), two side by side on one thread each. They checkpoint into
+``runs/paper/studies/<grid>/`` and resume from there (a longer ``--steps`` continues them); each
+writes ``results/paper/studies/<grid>/runs/<cell>/<run_id>.csv``, its settings as ``.json`` and the
+critic against the return as ``critic_<run_id>.csv``. Then `python studies/summarize.py <grid>`.
+
+A long study runs from a worktree pinned to a commit, ``PYTHONPATH=<worktree> python
+<worktree>/studies/run_study.py ... --root <checkout>``, so edits to the checkout do not reach
+its workers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "scripts"))
+from run_notebook import load_params  # noqa: E402
+
+from uarrl.experiments.layout import Layout  # noqa: E402
+from uarrl.experiments.runs import run_experiments  # noqa: E402
+from uarrl.experiments.studies import critic_vs_return, load_grid, study_specs  # noqa: E402
+from uarrl.io import atomic_path  # noqa: E402
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("grid")
+    parser.add_argument("--seeds", type=int, nargs="+")
+    parser.add_argument("--steps", type=int)
+    parser.add_argument("--only", nargs="+", help="run only these settings of the grid")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--root", type=Path, default=HERE.parent)
+    args = parser.parse_args()
+    grid = load_grid(HERE / "grids.yaml", args.grid)
+    code = HERE.parent
+    params = load_params(code / "params/04_residual_rl.yaml", [["profile", "paper"]], code / "params/profile.yaml")
+    specs = study_specs(grid, params, args.seeds, args.steps, args.only)
+    layout = Layout("paper", args.root, study=args.grid)
+    print(f"{len(specs)} runs of {args.grid}:", " ".join(s.run_id for s in specs), flush=True)
+    run_experiments(specs, layout, workers=args.workers, device=args.device)
+    for spec in specs:
+        if spec.method in ("ours", "rpl", "policy-decorator"):  # the ResidualSAC learners
+            with atomic_path(layout.runs / spec.cell / f"critic_{spec.run_id}.csv") as tmp:
+                critic_vs_return(layout.checkpoints / f"{spec.run_id}.pt").to_csv(tmp, index=False, float_format="%.5g")
+    print(f"records in {layout.runs}; summarize with: python studies/summarize.py {args.grid}")
+
+
+if __name__ == "__main__":  # the runs are spawned worker processes
+    main()

@@ -1,0 +1,156 @@
+"""Learner studies: a named grid of residual-learner settings, run on one base policy and read back.
+
+A grid (``studies/grids.yaml``) names a base policy, the methods, seeds, budget and evaluation,
+and its *settings*: each a condition of notebook 04 (overrides of RunSpec fields, ``sac`` merged
+into the paper profile's). :func:`study_specs` turns it into run specs; the runs go through
+:func:`uarrl.experiments.runs.run_experiments` like every other run, under a
+:class:`~uarrl.experiments.layout.Layout` with ``study=<grid>``, so their records
+(``results/paper/studies/<grid>/runs/<cell>/<run_id>.csv`` and ``.json``) and checkpoints stay
+apart from the pipeline's. After a run, :func:`critic_vs_return` on its checkpoint writes
+``critic_<run_id>.csv``: does the critic know what happened?
+
+:func:`summarize_study` is the table a study is read by, one row per (method, setting).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import torch
+import yaml
+
+from uarrl.agent import ResidualSAC, SACConfig, q_values
+from uarrl.buffer import returns_to_go
+from uarrl.experiments.results import read_run
+from uarrl.experiments.runs import RunSpec, cell_specs
+from uarrl.io import load_checkpoint
+
+GRID_KEYS = {"about", "base", "methods", "seeds", "total_steps", "eval_every", "eval_episodes", "checkpoint_every",
+             "settings"}
+TARGET = 0.95  # the success a study counts steps to (issue 36's bar)
+AT_STEPS = (10_000, 30_000)  # where the residual's entropy and |a_r| are read
+
+
+def load_grid(path: str | Path, name: str) -> dict:
+    """Grid ``name`` of the YAML file ``path``, checked: one clear error for an unknown name or key."""
+    grids = yaml.safe_load(Path(path).read_text()) or {}
+    if name not in grids:
+        raise ValueError(f"no study grid {name!r} in {path}; it has {sorted(grids)}")
+    grid = grids[name]
+    if not isinstance(grid, dict) or set(grid) - GRID_KEYS or not {"base", "methods", "settings"} <= set(grid):
+        raise ValueError(f"study grid {name!r} in {path}: need base, methods and settings, may have "
+                         f"{sorted(GRID_KEYS)}; got {sorted(grid) if isinstance(grid, dict) else grid!r}")
+    if not grid["settings"]:
+        raise ValueError(f"study grid {name!r} in {path} has no settings")
+    return grid
+
+
+def study_specs(grid: dict, params: dict, seeds: list[int] | None = None, steps: int | None = None,
+                only: list[str] | None = None) -> list[RunSpec]:
+    """The run specs of ``grid`` (every method x setting x seed) on notebook 04's ``params``
+    (the paper profile's: the decay rate, the baselines' settings); ``seeds``, ``steps`` and
+    ``only`` (setting names) narrow or lengthen it from the command line."""
+    settings_ = grid["settings"]
+    if only and (unknown := sorted(set(only) - set(settings_))):
+        raise ValueError(f"unknown settings {unknown}; the grid has {sorted(settings_)}")
+    run = {k: grid[k] for k in ("seeds", "total_steps", "eval_every", "eval_episodes", "checkpoint_every") if k in grid}
+    if seeds is not None:
+        run["seeds"] = list(seeds)
+    if steps is not None:
+        run["total_steps"] = steps
+    conditions = {name: {**run, **(overrides or {})} for name, overrides in settings_.items()}
+    cell_settings = {**params, "conditions": conditions}
+    return [spec for method in grid["methods"] for name in settings_ if not only or name in only
+            for spec in cell_specs(grid["base"], method, name, cell_settings)]
+
+
+def critic_vs_return(checkpoint: str | Path, window: int = 10_000) -> pd.DataFrame:
+    """Q(s, a_c) of a ResidualSAC run's critics (the min over them) against the discounted return
+    reached from the same stored transitions, per window of env steps.
+
+    On episodes that ended in success the return is exact (gamma^k for a success k steps later);
+    on timed-out ones it is 0, a lower bound. ``learner`` rows are the transitions where the residual
+    was executed (a_c != a_b). A critic nearly constant, alike on both kinds of episode and above
+    the returns, gives the actor an action gradient that is noise.
+    """
+    state = load_checkpoint(checkpoint, expected_kind="ResidualRun")
+    if state["fingerprint"]["agent"] != "ResidualSAC":
+        raise ValueError(f"{checkpoint}: a {state['fingerprint']['agent']} run; this reads ResidualSAC runs only")
+    agent = ResidualSAC(*state["agent"]["dims"], SACConfig(**{**state["agent"]["config"], "device": "cpu"}))
+    agent.load_state_dict(state["agent"])
+    buffer = state["buffer"]
+    data = buffer["data"]  # rows in collection order unless the buffer wrapped
+    if len(data["obs"]) == buffer["capacity"] and buffer["ptr"] != 0:
+        raise ValueError(f"{checkpoint}: its replay buffer wrapped; the returns need the rows in collection order")
+    G, succeeded = returns_to_go(data, agent.cfg.gamma, agent.cfg.success_terminal)
+    learner = np.abs(data["a_c"] - data["a_b"]).max(axis=-1) > 0
+    with torch.no_grad():
+        q = q_values(agent.critics, torch.as_tensor(data["obs"]),
+                     torch.as_tensor(data["a_c"])).min(dim=0).values.numpy()
+
+    def mean(values, where):
+        return float(values[where].mean()) if where.any() else np.nan
+    rows = []
+    for lo in range(0, len(G), window):
+        s = slice(lo, lo + window)
+        ok, out, acted = succeeded[s], ~succeeded[s], learner[s]
+        rows.append({"step_from": lo, "step_to": min(lo + window, len(G)), "success_share": float(ok.mean()),
+                     "Q_success": mean(q[s], ok), "G_success": mean(G[s], ok), "Q_timeout": mean(q[s], out),
+                     "learner_share": float(acted.mean()), "Q_learner": mean(q[s], acted),
+                     "G_learner": mean(G[s], acted)})
+    return pd.DataFrame(rows)
+
+
+def _mean(values) -> float:
+    """The mean of the numbers that are not NaN (NaN if none)."""
+    values = [v for v in values if not np.isnan(v)]
+    return float(np.mean(values)) if values else np.nan
+
+
+def _at(run: pd.DataFrame, column: str, step: int) -> float:
+    """A run's training statistic logged at the evaluation of ``step`` (the mean since the one before)."""
+    if column not in run:
+        return np.nan
+    row = run[run["step"] == step]
+    return float(row[column].iloc[0]) if len(row) else np.nan
+
+
+def summarize_study(runs_dir: str | Path) -> pd.DataFrame:
+    """One row per cell (method x setting) of a study's records: seeds, budget, the first step
+    each seed reached :data:`TARGET` (``seeds_at_target`` of them; the mean step among those),
+    the mean over seeds of each seed's last three evaluations and of its lowest, the lowest
+    single evaluation, the residual's entropy and mean |a_r| at :data:`AT_STEPS`, and the critic
+    against the return on the last window of each run's ``critic_<run_id>.csv`` (means over seeds)."""
+    runs_dir = Path(runs_dir)
+    paths = sorted(p for p in runs_dir.glob("*/*.csv") if not p.name.startswith("critic_"))
+    if not paths:
+        raise FileNotFoundError(f"no study records in {runs_dir}; run studies/run_study.py first")
+    rows = []
+    for cell_dir in sorted({p.parent for p in paths}):
+        runs = [read_run(p).sort_values("step") for p in paths if p.parent == cell_dir]
+        spec = json.loads(sorted(cell_dir.glob("*_s*.json"))[0].read_text())
+        reached = [int(r.loc[r["success_rate"] >= TARGET, "step"].iloc[0]) for r in runs
+                   if (r["success_rate"] >= TARGET).any()]
+        row = {"cell": cell_dir.name, "method": spec["method"], "setting": spec["condition"],
+               "sac": json.dumps(spec["sac"], sort_keys=True), "seeds": len(runs),
+               "budget_steps": int(min(r["step"].iloc[-1] for r in runs)),
+               "start_success": float(np.mean([r["success_rate"].iloc[0] for r in runs])),
+               "seeds_at_target": len(reached),
+               "mean_steps_to_target": float(np.mean(reached)) if reached else np.nan,
+               "last3_mean": float(np.mean([r["success_rate"].iloc[-3:].mean() for r in runs])),
+               "last3_min_seed": float(min(r["success_rate"].iloc[-3:].mean() for r in runs)),
+               "lowest_mean": float(np.mean([r["success_rate"].min() for r in runs])),
+               "lowest": float(min(r["success_rate"].min() for r in runs))}
+        for step in AT_STEPS:
+            k = f"{step // 1000}k"
+            row[f"entropy_{k}"] = _mean([_at(r, "entropy", step) for r in runs])
+            row[f"abs_a_r_{k}"] = _mean([_at(r, "abs_a_r", step) for r in runs])
+        critics = [pd.read_csv(p).iloc[-1] for p in sorted(cell_dir.glob("critic_*.csv"))]
+        row["critic_window_to"] = _mean([c["step_to"] for c in critics])  # the last checkpoint's step
+        for column in ("Q_success", "G_success", "Q_timeout", "Q_learner", "G_learner"):
+            row[f"last_{column}"] = _mean([c[column] for c in critics])
+        rows.append(row)
+    return pd.DataFrame(rows)
