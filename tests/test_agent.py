@@ -232,3 +232,37 @@ def test_init_log_std_sets_the_exploration_noise_everywhere_and_equal_bounds_fix
 def test_log_std_settings_outside_their_bounds_are_refused(bad):
     with pytest.raises(ValueError, match="log_std"):
         SACConfig(**bad)
+
+
+@pytest.mark.parametrize("actor_q, expected", [(None, 0.0), ("min", 0.0), ("mean", 2.0)])
+def test_the_actor_scores_a_r_by_the_min_or_the_mean_of_the_critics(actor_q, expected):
+    agent = make_agent(num_critics=4, actor_q=actor_q)
+    constant_critics(agent.critics, [0.0, 1.0, 2.0, 5.0])
+    agent.actor = FixedActor()
+    loss, *_ = agent.actor_loss(make_batch())
+    torch.testing.assert_close(loss, (agent.alpha * -1.3 - expected).detach())
+
+
+def test_the_authors_networks_tanh_dropout_when_learning_only_and_warmed_up_rates():
+    agent = make_agent(activation="tanh", actor_dropout=0.5, lr_warmup=4)
+    assert any(isinstance(m, torch.nn.Tanh) for m in agent.critics[0]) and not any(
+        isinstance(m, torch.nn.ReLU) for m in agent.actor.modules())
+    obs = np.random.default_rng(0).normal(size=(8, OBS)).astype(np.float32)
+    with torch.no_grad():
+        agent.actor.mean.weight.normal_()  # a mean that depends on the state
+    acting = [agent.residual(obs, deterministic=True) for _ in range(2)]
+    np.testing.assert_array_equal(*acting)  # no dropout when acting
+    learning = [agent.actor(torch.as_tensor(obs), deterministic=True)[0] for _ in range(2)]
+    assert not torch.equal(*learning)  # dropout in the actor's updates
+    lrs = []
+    for _ in range(6):
+        agent.update(make_batch(), update_actor=True)
+        lrs.append(agent.critic_opt.param_groups[0]["lr"])
+    np.testing.assert_allclose(lrs, [2.5e-5, 5e-5, 7.5e-5, 1e-4, 1e-4, 1e-4])
+
+
+@pytest.mark.parametrize("bad", [{"activation": "gelu"}, {"actor_q": "max"}, {"actor_dropout": 1.0},
+                                 {"lr_warmup": -1}])
+def test_unknown_network_settings_are_refused(bad):
+    with pytest.raises(ValueError, match=next(iter(bad))):
+        SACConfig(**bad)

@@ -29,6 +29,7 @@ from torch import nn
 from uarrl.utils import check_obs, resolve_device
 
 CRITIC_INPUTS = ("combined", "residual")
+ACTIVATIONS = {"relu": nn.ReLU, "tanh": nn.Tanh}
 
 
 @dataclass
@@ -61,6 +62,14 @@ class SACConfig:
     residual_scale: float = 1.0  # Policy Decorator's bound alpha on the residual (ours: 1)
     backup_entropy: bool = True  # keep the -alpha log pi term of Eq. 9 (the authors drop it)
     log_std_bounds: tuple[float, float] = (-5.0, 2.0)  # equal bounds fix the exploration std
+    # The authors' networks (docs/authors_code.md), each off by default: tanh activations, dropout
+    # in the actor's trunk (in its updates and the target's a'_r, not when acting), learning rates
+    # warmed up linearly over this many updates, and the actor scoring a_r by the mean of all
+    # critics ("mean") instead of their minimum ("min"; None: min, the mean with critic_subset)
+    activation: str = "relu"
+    actor_dropout: float = 0.0
+    lr_warmup: int = 0
+    actor_q: str | None = None
     # None: the log-std head's default initialisation (a pre-squash std near 1, a_r near uniform
     # in [-1, 1]); a number starts log std there in every state (zero weights), e.g. log 0.1
     init_log_std: float | None = None
@@ -81,6 +90,14 @@ class SACConfig:
             raise ValueError(
                 f"unknown critic_input {self.critic_input!r}; choose one of {CRITIC_INPUTS}"
             )
+        if self.activation not in ACTIVATIONS:
+            raise ValueError(f"unknown activation {self.activation!r}; choose one of {tuple(ACTIVATIONS)}")
+        if self.actor_q not in (None, "min", "mean"):
+            raise ValueError(f"SACConfig.actor_q must be None, 'min' or 'mean', got {self.actor_q!r}")
+        if not 0.0 <= self.actor_dropout < 1.0:
+            raise ValueError(f"SACConfig.actor_dropout must be in [0, 1), got {self.actor_dropout}")
+        if self.lr_warmup < 0:
+            raise ValueError(f"SACConfig.lr_warmup must be >= 0, got {self.lr_warmup}")
         if self.residual_scale <= 0:
             raise ValueError(f"SACConfig.residual_scale must be > 0, got {self.residual_scale}")
         for name in ("utd_ratio", "actor_every", "batch_size", "num_critics", "buffer_size"):
@@ -98,11 +115,13 @@ class SACConfig:
             raise ValueError(f"SACConfig.init_log_std {self.init_log_std} lies outside log_std_bounds {self.log_std_bounds}")
 
 
-def mlp(in_dim: int, hidden: tuple[int, ...], layer_norm: bool, out_dim: int | None = None) -> nn.Sequential:
-    """Linear-(LayerNorm)-ReLU blocks, then a linear output layer if ``out_dim`` is given."""
+def mlp(in_dim: int, hidden: tuple[int, ...], layer_norm: bool, out_dim: int | None = None,
+        activation: str = "relu", dropout: float = 0.0) -> nn.Sequential:
+    """Linear-(LayerNorm)-activation(-Dropout) blocks, then a linear output layer if ``out_dim`` is given."""
     layers, d = [], in_dim
     for h in hidden:
-        layers += [nn.Linear(d, h)] + ([nn.LayerNorm(h)] if layer_norm else []) + [nn.ReLU()]
+        layers += [nn.Linear(d, h)] + ([nn.LayerNorm(h)] if layer_norm else []) + [ACTIVATIONS[activation]()]
+        layers += [nn.Dropout(dropout)] if dropout else []
         d = h
     if out_dim is not None:
         layers.append(nn.Linear(d, out_dim))
@@ -129,7 +148,7 @@ class ResidualActor(nn.Module):
 
     def __init__(self, obs_dim: int, act_dim: int, cfg: SACConfig):
         super().__init__()
-        self.trunk = mlp(obs_dim, cfg.hidden_sizes, cfg.layer_norm)
+        self.trunk = mlp(obs_dim, cfg.hidden_sizes, cfg.layer_norm, activation=cfg.activation, dropout=cfg.actor_dropout)
         self.mean = nn.Linear(cfg.hidden_sizes[-1], act_dim)
         self.log_std = nn.Linear(cfg.hidden_sizes[-1], act_dim)
         nn.init.zeros_(self.mean.weight)
@@ -162,7 +181,8 @@ class ResidualSAC:
         self.device = resolve_device(cfg.device)
         self.actor = ResidualActor(obs_dim, act_dim, cfg).to(self.device)
         self.critics = nn.ModuleList(
-            mlp(obs_dim + act_dim, cfg.hidden_sizes, cfg.layer_norm, out_dim=1) for _ in range(cfg.num_critics)
+            mlp(obs_dim + act_dim, cfg.hidden_sizes, cfg.layer_norm, out_dim=1, activation=cfg.activation)
+            for _ in range(cfg.num_critics)
         ).to(self.device)
         self.target_critics = copy.deepcopy(self.critics).requires_grad_(False)
         self.log_alpha = torch.tensor(math.log(cfg.init_temperature), device=self.device, requires_grad=True)
@@ -181,7 +201,9 @@ class ResidualSAC:
     def residual(self, obs: np.ndarray, deterministic: bool = False) -> np.ndarray:
         """Sample residual actions a_r ~ pi_r(. | s) for a batch ``(B, obs_dim)``."""
         obs = check_obs(obs, self.obs_dim, "ResidualSAC.residual")
+        self.actor.eval()  # no dropout when acting
         a_r, _ = self.actor(torch.as_tensor(obs, device=self.device), deterministic)
+        self.actor.train()
         return a_r.cpu().numpy()
 
     def act(self, obs: np.ndarray, a_b: np.ndarray, deterministic: bool = False) -> tuple[np.ndarray, np.ndarray]:
@@ -228,12 +250,18 @@ class ResidualSAC:
         a_r, log_prob = self.actor(batch["obs"])  # a_r ~ pi_r(. | s)
         q = q_values(self.critics, batch["obs"], self.critic_action(a_r, batch["a_b"]))
         # SAC: the min of its critics; an ensemble with a target subset (REDQ): the mean of all
-        q = q.min(dim=0).values if self.cfg.critic_subset is None else q.mean(dim=0)
+        reduce = self.cfg.actor_q or ("min" if self.cfg.critic_subset is None else "mean")
+        q = q.min(dim=0).values if reduce == "min" else q.mean(dim=0)
         # Eq. 11 (as a loss to minimise): alpha log pi_r(a_r | s) - Q(s, a_r + a_b)
         return (self.alpha.detach() * log_prob - q).mean(), log_prob.detach(), a_r.detach()
 
     def update(self, batch: dict[str, torch.Tensor], update_actor: bool = True) -> dict[str, float]:
         """One critic step (Eq. 10), optionally one actor (Eq. 11) and temperature step, then Polyak."""
+        if self.cfg.lr_warmup:  # linear warm-up, a function of the update count (resumes with it)
+            fraction = min(1.0, (self.num_updates + 1) / self.cfg.lr_warmup)
+            for opt, lr in ((self.actor_opt, self.cfg.actor_lr), (self.critic_opt, self.cfg.critic_lr),
+                            (self.alpha_opt, self.cfg.temperature_lr)):
+                opt.param_groups[0]["lr"] = lr * fraction
         critic_loss = self.critic_loss(batch)
         check_finite("ResidualSAC", "critic", critic_loss, self.num_updates)
         self.critic_opt.zero_grad(set_to_none=True)
