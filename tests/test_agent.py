@@ -266,3 +266,14 @@ def test_the_authors_networks_tanh_dropout_when_learning_only_and_warmed_up_rate
 def test_unknown_network_settings_are_refused(bad):
     with pytest.raises(ValueError, match=next(iter(bad))):
         SACConfig(**bad)
+
+
+def test_target_clip_bounds_the_eq9_target():
+    agent = make_agent(target_clip=(0.0, 1.0), backup_entropy=False, gamma=1.0)
+    constant_critics(agent.target_critics, [5.0, 5.0])  # r + Q' in [5, 6]: clipped to 1
+    constant_critics(agent.critics, [0.0, 0.0])
+    with torch.no_grad():
+        loss = agent.critic_loss(make_batch())
+    torch.testing.assert_close(loss, torch.tensor(2.0))  # two critics, each (0 - 1)^2
+    with pytest.raises(ValueError, match="target_clip"):
+        SACConfig(target_clip=(1.0, 0.0))

@@ -61,6 +61,9 @@ class SACConfig:
     critic_input: str = "combined"
     residual_scale: float = 1.0  # Policy Decorator's bound alpha on the residual (ours: 1)
     backup_entropy: bool = True  # keep the -alpha log pi term of Eq. 9 (the authors drop it)
+    # clip Eq. 9's target to the returns' range, e.g. (0, 1) for a sparse success reward that ends
+    # the episode (an addition, not the paper's: a critic cannot then promise more than a success)
+    target_clip: tuple[float, float] | None = None
     log_std_bounds: tuple[float, float] = (-5.0, 2.0)  # equal bounds fix the exploration std
     # The authors' networks (docs/authors_code.md), each off by default: tanh activations, dropout
     # in the actor's trunk (in its updates and the target's a'_r, not when acting), learning rates
@@ -107,6 +110,10 @@ class SACConfig:
             raise ValueError(f"SACConfig: need 1 <= critic_subset <= num_critics, got "
                              f"{self.critic_subset} and {self.num_critics}")
         self.hidden_sizes = tuple(self.hidden_sizes)
+        if self.target_clip is not None:
+            self.target_clip = tuple(self.target_clip)
+            if len(self.target_clip) != 2 or not self.target_clip[0] < self.target_clip[1]:
+                raise ValueError(f"SACConfig.target_clip must be (low, high) with low < high, got {self.target_clip}")
         self.log_std_bounds = tuple(self.log_std_bounds)
         low, high = self.log_std_bounds
         if not low <= high:
@@ -238,6 +245,8 @@ class ResidualSAC:
                 q_next = q_next - self.alpha * log_prob_next
             # Eq. 9: y = r + gamma (1 - d) [min_i Q'_i(s', a'_r + a'_b) - alpha log pi_r(a'_r | s')]
             y = batch["reward"] + self.cfg.gamma * (1.0 - batch["terminated"]) * q_next
+            if self.cfg.target_clip is not None:
+                y = y.clamp(*self.cfg.target_clip)
         if self.cfg.critic_input == "combined":
             taken = batch["a_c"]  # Eq. 10: Q_i(s, a_c) with the stored combined action
         else:
