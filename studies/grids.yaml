@@ -15,6 +15,51 @@ h1-noise:
   eval_episodes: 20
   checkpoint_every: 2000  # the critic is read from the last checkpoint: the first episode end after a multiple
   settings:
+    default: {}  # the same code's reference: the log-std head's default initialisation
     std0.1: {sac: {init_log_std: -2.302585}}  # log 0.1
     std0.03: {sac: {init_log_std: -3.506558}}  # log 0.03
     std0.1-fixed: {sac: {init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
+h2-episode-ends:
+  about: >-
+    Hypothesis 2: the authors' code stored time-outs as terminal and bootstrapped successes
+    (docs/authors_code.md). A fidelity probe: does learning on their value scale hold Lift up?
+  base: lift-gmm
+  methods: [rpl]
+  seeds: [0, 1]
+  total_steps: 15000
+  eval_every: 5000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    authors-ends: {sac: {timeout_terminal: true, success_terminal: false}}
+h3-networks:
+  about: >-
+    Hypothesis 3: the authors' networks, one departure at a time: tanh activations, actor dropout 0.5,
+    learning rates warmed up over 2000 updates, the actor on the mean of the critics. (Their std clip,
+    [1e-5, 5], differs from the default [e^-5, e^2] only where the std never goes here.)
+  base: lift-gmm
+  methods: [rpl]
+  seeds: [0, 1]
+  total_steps: 15000
+  eval_every: 5000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    tanh: {sac: {activation: tanh}}
+    dropout0.5: {sac: {actor_dropout: 0.5}}
+    warmup2000: {sac: {lr_warmup: 2000}}
+    actor-mean: {sac: {actor_q: mean}}
+h5-additions:
+  about: >-
+    Hypothesis 5: additions that keep a critic honest under sparse rewards: a slower actor (lr 1e-5, one
+    actor update per 4 critic updates) and the target clipped to the reward's range [0, 1].
+  base: lift-gmm
+  methods: [rpl]
+  seeds: [0, 1]
+  total_steps: 15000
+  eval_every: 5000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    slow-actor: {sac: {actor_lr: 1.0e-5, actor_every: 4}}
+    target-clip: {sac: {target_clip: [0.0, 1.0]}}
