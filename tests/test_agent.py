@@ -277,3 +277,14 @@ def test_target_clip_bounds_the_eq9_target():
     torch.testing.assert_close(loss, torch.tensor(2.0))  # two critics, each (0 - 1)^2
     with pytest.raises(ValueError, match="target_clip"):
         SACConfig(target_clip=(1.0, 0.0))
+
+
+def test_n_step_batches_discount_the_bootstrap_by_gamma_to_the_n():
+    agent = make_agent(backup_entropy=False, gamma=0.5)
+    constant_critics(agent.target_critics, [1.0, 1.0])
+    constant_critics(agent.critics, [0.0, 0.0])
+    n = torch.tensor([1.0, 2.0, 3.0, 1.0] * (B // 4))
+    batch = {**make_batch(), "reward": torch.zeros(B), "n": n}
+    with torch.no_grad():
+        loss = agent.critic_loss(batch)
+    torch.testing.assert_close(loss, 2 * (0.5 ** n).pow(2).mean())

@@ -149,6 +149,13 @@ def test_the_authors_episode_ends_bootstrap_successes_and_end_time_outs(base_pol
     assert rewards.sum() > 0 and np.all(terminated[rewards == 1.0] == 0)
 
 
+def test_n_step_returns_train_in_the_loop(base_policy, distance):
+    sac = SACConfig(hidden_sizes=(32, 32), batch_size=32, learning_starts=100, device="cpu", n_step=3)
+    records = short_run(base_policy, distance, total=300, sac=sac)
+    assert np.isfinite(records[-1]["critic_loss"]) and np.isfinite(records[-1]["actor_loss"])
+    assert records[-1]["critic_loss"] != short_run(base_policy, distance, total=300)[-1]["critic_loss"]
+
+
 def test_dims_mismatch_between_base_and_env(base_policy, distance):
     class Wrong:
         obs_dim, act_dim = 3, 2

@@ -22,8 +22,8 @@ def test_round_trip_every_field(rng):
     assert set(batch) == set(FIELDS)
     for j in range(64):
         i = int(batch["reward"][j])  # the reward is the row index
-        for k, field in enumerate(FIELDS):
-            np.testing.assert_allclose(batch[field][j].numpy(), np.float32(rows[i][k]))
+        for field, value in zip(FIELDS, rows[i] + (rows[i][-1],)):  # last: terminated unless given
+            np.testing.assert_allclose(batch[field][j].numpy(), np.float32(value))
 
 
 def test_wraps_around_at_capacity(rng):
@@ -83,3 +83,26 @@ def test_returns_to_go_reads_the_authors_episode_ends(rng):
     np.testing.assert_allclose(G, [0.25, 0.5, 1.0, 0.0, 0.0])
     assert ended.tolist() == [True] * 3 + [False] * 2
     assert returns_to_go(data, gamma=0.5)[1].tolist() == [False] * 3 + [True] * 2  # read as if correct
+
+
+def test_n_step_sums_rewards_within_an_episode_and_stops_at_its_end_or_the_newest_row():
+    # episodes of 4 (success: terminated), 3 (time-out: last but not terminated) and 2 still running;
+    # row i has reward i and next_obs [i, 0, 0]
+    ends = {3: (True, True), 6: (False, True)}
+    buffer = ReplayBuffer(3, 2, capacity=20, seed=0)
+    for i in range(9):
+        terminated, last = ends.get(i, (False, False))
+        buffer.add(np.full(3, i), np.zeros(2), np.zeros(2), float(i), np.array([i, 0, 0]), np.zeros(2),
+                   terminated, last)
+    gamma, expected = 0.5, {}
+    for t in range(9):
+        end = min(t + 2, next(e for e in (3, 6, 8) if e >= t))  # n = 3 rows at most
+        expected[t] = (sum(gamma ** (j - t) * j for j in range(t, end + 1)), end)
+    batch = buffer.sample(200, n_step=3, gamma=gamma)
+    for j in range(200):
+        t = int(batch["obs"][j, 0])
+        reward, end = expected[t]
+        assert batch["reward"][j].item() == pytest.approx(reward)
+        assert (batch["n"][j].item(), batch["next_obs"][j, 0].item()) == (end - t + 1, end)
+        assert batch["terminated"][j].item() == float(end == 3)
+    assert {int(t) for t in batch["obs"][:, 0]} == set(range(9))

@@ -51,6 +51,7 @@ class SACConfig:
     critic_lr: float = 1e-4
     temperature_lr: float = 1e-4
     gamma: float = 0.99
+    n_step: int = 1  # n-step returns in Eq. 9's target (an addition; IBRL and RLPD use 3)
     polyak: float = 0.005  # target-network step (SAC's "tau"; tau here is the threshold)
     batch_size: int = 256
     init_temperature: float = 0.01
@@ -103,7 +104,7 @@ class SACConfig:
             raise ValueError(f"SACConfig.lr_warmup must be >= 0, got {self.lr_warmup}")
         if self.residual_scale <= 0:
             raise ValueError(f"SACConfig.residual_scale must be > 0, got {self.residual_scale}")
-        for name in ("utd_ratio", "actor_every", "batch_size", "num_critics", "buffer_size"):
+        for name in ("utd_ratio", "actor_every", "batch_size", "num_critics", "buffer_size", "n_step"):
             if getattr(self, name) < 1:
                 raise ValueError(f"SACConfig.{name} must be >= 1, got {getattr(self, name)}")
         if self.critic_subset is not None and not 1 <= self.critic_subset <= self.num_critics:
@@ -244,7 +245,9 @@ class ResidualSAC:
             if self.cfg.backup_entropy:
                 q_next = q_next - self.alpha * log_prob_next
             # Eq. 9: y = r + gamma (1 - d) [min_i Q'_i(s', a'_r + a'_b) - alpha log pi_r(a'_r | s')]
-            y = batch["reward"] + self.cfg.gamma * (1.0 - batch["terminated"]) * q_next
+            # (n-step: r summed over n rows, s' the n-th row's next state, gamma^n)
+            discount = self.cfg.gamma if "n" not in batch else self.cfg.gamma ** batch["n"]
+            y = batch["reward"] + discount * (1.0 - batch["terminated"]) * q_next
             if self.cfg.target_clip is not None:
                 y = y.clamp(*self.cfg.target_clip)
         if self.cfg.critic_input == "combined":

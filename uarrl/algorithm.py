@@ -14,7 +14,7 @@ baselines (:mod:`uarrl.baselines`) run in it unchanged:
   (ResidualSAC: ``clip(a_b + a_r)``, Eq. 1; IBRL: the higher-valued of its own and a_b), and
   learns from replayed batches, ``agent.update(batch, update_actor)``; its ``cfg`` carries
   ``learning_starts, batch_size, utd_ratio, actor_every, critic_burn_in, timeout_terminal, success_terminal,
-  buffer_size``;
+  n_step, gamma, buffer_size``;
 * the *switch* decides per step whether the learner's action or a_b is executed,
   ``switch(s, step) -> bool`` (ours: Eq. 5's ``U(s) >= tau``, :class:`uarrl.gating.UncertaintyGate`;
   Policy Decorator: a coin with probability min(step / H, 1)); ``switch.reset(seed)`` starts an
@@ -238,7 +238,7 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
             # Success terminates (no bootstrap); a time-out only truncates, so its transition is not
             # terminal, unless the authors' episode ends (time-outs terminal, successes not) are asked for.
             terminal = (terminated and hp.success_terminal) or (truncated and hp.timeout_terminal)
-            buffer.add(s, a_c, a_b, r, s_next, a_b_next, terminal)
+            buffer.add(s, a_c, a_b, r, s_next, a_b_next, terminal, last=terminated or truncated)
             step += 1
             stats.steps += 1
             stats.base_steps += int(not learner_acts or bool(from_base[0]))
@@ -246,7 +246,8 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
             if step >= hp.learning_starts and len(buffer) >= hp.batch_size:
                 for _ in range(hp.utd_ratio):  # Eqs. 9-11
                     update_actor = not burn_in and agent.num_updates % hp.actor_every == 0
-                    stats.add_losses(agent.update(buffer.sample(hp.batch_size, agent.device), update_actor))
+                    batch = buffer.sample(hp.batch_size, agent.device, hp.n_step, hp.gamma)
+                    stats.add_losses(agent.update(batch, update_actor))
 
             if terminated or truncated:
                 episode += 1

@@ -7,7 +7,12 @@ base action that is then executed (or gated) at ``s'``. That sample carries the 
 recurrent context for an RNN base policy (its hidden state after seeing ``s'`` in this
 episode), which a sample drawn later from a replayed ``s'`` alone could not have. At a
 time-out it is one extra sample at the final ``s'`` before the episode resets. After a success
-``terminated`` is 1 and the target ignores ``a'_b``.
+``terminated`` is 1 and the target ignores ``a'_b``. ``last`` marks the transition that ended its
+episode, by success or time-out (``terminated`` is only whether the target bootstraps there).
+
+With ``n_step`` > 1 a sample starting at row t sums the rewards of rows t ... t+m-1, m <= n,
+stopping early at the end of its episode or at the newest row, and takes s', a'_b and
+``terminated`` of row t+m-1 (the n-step target of IBRL, RLPD and Rainbow).
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-FIELDS = ("obs", "a_c", "a_b", "reward", "next_obs", "next_a_b", "terminated")
+FIELDS = ("obs", "a_c", "a_b", "reward", "next_obs", "next_a_b", "terminated", "last")
 
 
 class ReplayBuffer:
@@ -24,7 +29,7 @@ class ReplayBuffer:
             raise ValueError(f"ReplayBuffer: capacity must be > 0, got {capacity}")
         self.obs_dim, self.act_dim, self.capacity = obs_dim, act_dim, int(capacity)
         shapes = {"obs": obs_dim, "a_c": act_dim, "a_b": act_dim, "next_obs": obs_dim,
-                  "next_a_b": act_dim, "reward": None, "terminated": None}
+                  "next_a_b": act_dim, "reward": None, "terminated": None, "last": None}
         self.data = {k: np.zeros((self.capacity,) + ((n,) if n else ()), np.float32)
                      for k, n in shapes.items()}
         self.ptr = 0
@@ -34,9 +39,11 @@ class ReplayBuffer:
     def __len__(self) -> int:
         return self.size
 
-    def add(self, obs, a_c, a_b, reward, next_obs, next_a_b, terminated) -> None:
+    def add(self, obs, a_c, a_b, reward, next_obs, next_a_b, terminated, last=None) -> None:
+        """One transition; ``last`` (default: ``terminated``) says it ended its episode."""
         row = dict(obs=obs, a_c=a_c, a_b=a_b, reward=reward, next_obs=next_obs,
-                   next_a_b=next_a_b, terminated=float(terminated))
+                   next_a_b=next_a_b, terminated=float(terminated),
+                   last=float(terminated if last is None else last))
         for key, value in row.items():
             value = np.asarray(value, dtype=np.float32)
             expected = self.data[key].shape[1:]
@@ -48,11 +55,25 @@ class ReplayBuffer:
         self.ptr = (self.ptr + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
 
-    def sample(self, batch_size: int, device: torch.device | str = "cpu") -> dict[str, torch.Tensor]:
+    def sample(self, batch_size: int, device: torch.device | str = "cpu", n_step: int = 1,
+               gamma: float = 1.0) -> dict[str, torch.Tensor]:
+        """A uniform batch; with ``n_step`` > 1 its ``reward`` is the discounted sum over up to
+        ``n_step`` rows and ``n`` says how many (the target discounts its bootstrap by gamma^n)."""
         if self.size == 0:
             raise ValueError("ReplayBuffer.sample: the buffer is empty")
         idx = self.rng.integers(0, self.size, size=batch_size)
-        return {k: torch.as_tensor(v[idx], device=device) for k, v in self.data.items()}
+        if n_step == 1:
+            return {k: torch.as_tensor(v[idx], device=device) for k, v in self.data.items()}
+        rows = (idx[:, None] + np.arange(n_step)) % self.capacity  # (B, n): t, t+1, ...
+        stop = (self.data["last"][rows] > 0) | (rows == (self.ptr - 1) % self.capacity)
+        n = np.where(stop.any(axis=1), stop.argmax(axis=1) + 1, n_step)  # rows t ... t+n-1 are summed
+        summed = np.arange(n_step) < n[:, None]
+        reward = (self.data["reward"][rows] * gamma ** np.arange(n_step) * summed).sum(axis=1)
+        end = rows[np.arange(batch_size), n - 1]
+        batch = {k: self.data[k][idx] for k in ("obs", "a_c", "a_b")}
+        batch.update({k: self.data[k][end] for k in ("next_obs", "next_a_b", "terminated", "last")})
+        batch.update(reward=reward.astype(np.float32), n=n.astype(np.float32))
+        return {k: torch.as_tensor(v, device=device) for k, v in batch.items()}
 
     def state_dict(self) -> dict:
         return {

@@ -46,6 +46,7 @@ class IBRLConfig:
     hidden_sizes: tuple[int, ...] = (1024, 1024)  # actor and each critic
     lr: float = 1e-4  # actor and critics
     gamma: float = 0.99
+    n_step: int = 1  # n-step returns (IBRL's own code uses 3; here as SACConfig's)
     polyak: float = 0.01  # target-network step
     batch_size: int = 256
     num_critics: int = 5
@@ -76,7 +77,7 @@ class IBRLConfig:
             raise ValueError(f"IBRLConfig.beta must be > 0 (math.inf for the argmax), got {self.beta}")
         if not 0.0 <= self.actor_dropout < 1.0:
             raise ValueError(f"IBRLConfig.actor_dropout must be in [0, 1), got {self.actor_dropout}")
-        for name in ("utd_ratio", "actor_every", "batch_size", "buffer_size"):
+        for name in ("utd_ratio", "actor_every", "batch_size", "buffer_size", "n_step"):
             if getattr(self, name) < 1:
                 raise ValueError(f"IBRLConfig.{name} must be >= 1, got {getattr(self, name)}")
 
@@ -166,7 +167,8 @@ class IBRL:
             a_rl = (a_rl + noise).clamp(-1.0, 1.0)
             # the bootstrap chooses between a'_b and the RL proposal just as acting does
             _, _, q_next = self.select(self.target_critics, next_obs, torch.stack([next_a_b, a_rl]), greedy=False)
-            y = batch["reward"] + self.cfg.gamma * (1.0 - batch["terminated"]) * q_next
+            discount = self.cfg.gamma if "n" not in batch else self.cfg.gamma ** batch["n"]  # n-step: gamma^n
+            y = batch["reward"] + discount * (1.0 - batch["terminated"]) * q_next
         q = q_values(self.critics, batch["obs"], batch["a_c"])  # the executed action
         return ((q - y) ** 2).mean(dim=1).sum()
 
