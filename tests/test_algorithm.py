@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import torch
 
-from uarrl.agent import SACConfig
+from uarrl.agent import ResidualSAC, SACConfig
 from uarrl.algorithm import RunConfig, evaluate, run
 from uarrl.buffer import ReplayBuffer
 from uarrl.envs import make
@@ -154,6 +154,27 @@ def test_n_step_returns_train_in_the_loop(base_policy, distance):
     records = short_run(base_policy, distance, total=300, sac=sac)
     assert np.isfinite(records[-1]["critic_loss"]) and np.isfinite(records[-1]["actor_loss"])
     assert records[-1]["critic_loss"] != short_run(base_policy, distance, total=300)[-1]["critic_loss"]
+
+
+def test_demonstrations_fill_their_share_of_every_batch(base_policy, distance, demos, monkeypatch):
+    seen = []
+    original = ResidualSAC.update
+
+    def spy(self, batch, update_actor=True):
+        seen.append(batch["a_c"].numpy().copy())
+        return original(self, batch, update_actor)
+
+    monkeypatch.setattr(ResidualSAC, "update", spy)
+    sac = SACConfig(hidden_sizes=(32, 32), batch_size=32, learning_starts=100, device="cpu", demo_ratio=0.25)
+    records, _ = run(make("point-gap"), make("point-gap"), base_policy, distance, ExponentialDecay(0.1, 200), sac,
+                     RunConfig(total_steps=200, eval_every=200, eval_episodes=2, progress=False), demos=demos)
+    demo_actions = {tuple(a) for a in np.clip(demos["actions"], -1, 1).astype(np.float32)}
+    assert seen and {len(a_c) for a_c in seen} == {32} and np.isfinite(records[-1]["critic_loss"])
+    assert all(tuple(a) in demo_actions for a_c in seen for a in a_c[-8:])  # the last quarter: demonstrations
+    assert not all(tuple(a) in demo_actions for a_c in seen for a in a_c[:-8])
+    with pytest.raises(ValueError, match="needs demonstrations"):
+        run(make("point-gap"), make("point-gap"), base_policy, distance, ExponentialDecay(0.1, 200), sac,
+            RunConfig(total_steps=10, progress=False))
 
 
 def test_dims_mismatch_between_base_and_env(base_policy, distance):

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import torch
 
-from uarrl.buffer import FIELDS, ReplayBuffer, returns_to_go
+from uarrl.buffer import FIELDS, ReplayBuffer, demonstration_buffer, returns_to_go, sample_mixed
 
 
 def fill(buffer, n, rng):
@@ -106,3 +106,48 @@ def test_n_step_sums_rewards_within_an_episode_and_stops_at_its_end_or_the_newes
         assert (batch["n"][j].item(), batch["next_obs"][j, 0].item()) == (end - t + 1, end)
         assert batch["terminated"][j].item() == float(end == 3)
     assert {int(t) for t in batch["obs"][:, 0]} == set(range(9))
+
+
+class CountingBase:
+    """A base policy whose action is [calls since reset, first obs entry]: shows its context."""
+
+    obs_dim, act_dim = 3, 2
+
+    def reset(self):
+        self.calls = 0
+
+    def act(self, obs):
+        self.calls += 1
+        return np.array([[self.calls / 10, obs[0, 0]]], np.float32)
+
+
+def demo_data():
+    # two demonstrations: 3 steps ending in success, 2 steps without a reward
+    obs = np.arange(5, dtype=np.float32)[:, None].repeat(3, 1)
+    return {"obs": obs, "next_obs": obs + 0.5, "actions": np.full((5, 2), 2.0, np.float32),
+            "rewards": np.array([0, 0, 1, 0, 0], np.float32), "episode": np.array([0, 0, 0, 1, 1])}
+
+
+@pytest.mark.parametrize("success_terminal", [True, False])
+def test_demonstrations_replay_with_the_base_policys_actions_in_context(success_terminal):
+    buffer = demonstration_buffer(demo_data(), CountingBase(), success_terminal)
+    d = {k: v[: len(buffer)] for k, v in buffer.data.items()}
+    np.testing.assert_allclose(d["a_b"][:, 0], [0.1, 0.2, 0.3, 0.1, 0.2])  # reset at each demonstration
+    np.testing.assert_allclose(d["next_a_b"][:, 0], [0.2, 0.3, 0.4, 0.2, 0.3])
+    np.testing.assert_allclose(d["next_a_b"][:, 1], [0.5, 1.5, 2.5, 3.5, 4.5])  # sampled at s'
+    assert d["a_c"].max() == 1.0  # demonstrator actions clipped to the action box
+    assert d["terminated"].tolist() == [0, 0, float(success_terminal), 0, 0]
+    assert d["last"].tolist() == [0, 0, 1, 0, 1]
+    with pytest.raises(ValueError, match="lack"):
+        demonstration_buffer({"obs": demo_data()["obs"]}, CountingBase())
+
+
+def test_mixed_batches_take_their_share_from_the_demonstrations(rng):
+    online = ReplayBuffer(3, 2, capacity=50, seed=0)
+    fill(online, 40, rng)
+    demos = demonstration_buffer(demo_data(), CountingBase())
+    demos.rng = online.rng
+    batch = sample_mixed(online, demos, 16, 0.5, n_step=2, gamma=0.9)
+    assert len(batch["obs"]) == 16 and set(batch) == set(FIELDS) | {"n"}
+    assert (batch["a_c"][8:] == 1.0).all() and not (batch["a_c"][:8] == 1.0).all()
+    assert set(sample_mixed(online, None, 16, 0.5)) == set(FIELDS)

@@ -86,6 +86,7 @@ class SACConfig:
     # bootstrapped: docs/authors_code.md); both flags flipped reproduce it, for comparison only.
     timeout_terminal: bool = False
     success_terminal: bool = True
+    demo_ratio: float = 0.0  # share of each batch from the demonstrations (an addition: RLPD samples 0.5)
     buffer_size: int = 1_000_000
     device: str = "auto"
 
@@ -104,6 +105,8 @@ class SACConfig:
             raise ValueError(f"SACConfig.lr_warmup must be >= 0, got {self.lr_warmup}")
         if self.residual_scale <= 0:
             raise ValueError(f"SACConfig.residual_scale must be > 0, got {self.residual_scale}")
+        if not 0.0 <= self.demo_ratio < 1.0:
+            raise ValueError(f"{type(self).__name__}.demo_ratio must be in [0, 1), got {self.demo_ratio}")
         for name in ("utd_ratio", "actor_every", "batch_size", "num_critics", "buffer_size", "n_step"):
             if getattr(self, name) < 1:
                 raise ValueError(f"SACConfig.{name} must be >= 1, got {getattr(self, name)}")

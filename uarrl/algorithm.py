@@ -14,7 +14,7 @@ baselines (:mod:`uarrl.baselines`) run in it unchanged:
   (ResidualSAC: ``clip(a_b + a_r)``, Eq. 1; IBRL: the higher-valued of its own and a_b), and
   learns from replayed batches, ``agent.update(batch, update_actor)``; its ``cfg`` carries
   ``learning_starts, batch_size, utd_ratio, actor_every, critic_burn_in, timeout_terminal, success_terminal,
-  n_step, gamma, buffer_size``;
+  n_step, gamma, demo_ratio, buffer_size``;
 * the *switch* decides per step whether the learner's action or a_b is executed,
   ``switch(s, step) -> bool`` (ours: Eq. 5's ``U(s) >= tau``, :class:`uarrl.gating.UncertaintyGate`;
   Policy Decorator: a coin with probability min(step / H, 1)); ``switch.reset(seed)`` starts an
@@ -40,7 +40,7 @@ import numpy as np
 import torch
 
 from uarrl.agent import ResidualSAC, SACConfig
-from uarrl.buffer import ReplayBuffer
+from uarrl.buffer import ReplayBuffer, demonstration_buffer, sample_mixed
 from uarrl.gating import UncertaintyGate
 from uarrl.io import atomic_torch_save, load_checkpoint
 from uarrl.utils import keep_freed_memory, progress_bar, seed_everything, torch_threads
@@ -168,25 +168,29 @@ def evaluate(env, base, agent=None, switch=None, step: int = 0, episodes: int = 
 
 
 def run(env, eval_env, base, metric, schedule, sac: SACConfig | None = None,
-        cfg: RunConfig | None = None, resume: bool = True) -> tuple[list[dict], ResidualSAC]:
+        cfg: RunConfig | None = None, resume: bool = True,
+        demos: dict | None = None) -> tuple[list[dict], ResidualSAC]:
     """Algorithm 1 with a residual SAC agent. Returns one record per evaluation and the agent.
 
     ``metric`` is an uncertainty metric (``metric(obs) -> U``) or ``None`` for residual RL
     without gating; ``schedule(step) -> tau``. With ``cfg.checkpoint_path`` set and
     ``resume=True``, an existing checkpoint there is continued (a larger ``total_steps`` is
-    allowed; every other setting must match).
+    allowed; every other setting must match). ``demos`` are replayed beside the online data when
+    ``sac.demo_ratio`` > 0 (see :func:`learn`).
     """
     sac = sac or SACConfig()
     return learn(env, eval_env, base, lambda obs_dim, act_dim: ResidualSAC(obs_dim, act_dim, sac),
-                 UncertaintyGate(metric, schedule), cfg, resume)
+                 UncertaintyGate(metric, schedule), cfg, resume, demos)
 
 
 def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
-          resume: bool = True) -> tuple[list[dict], object]:
+          resume: bool = True, demos: dict | None = None) -> tuple[list[dict], object]:
     """The loop of Algorithm 1 for any agent and switch (see the module docstring).
 
     ``make_agent(obs_dim, act_dim)`` builds the agent after the run is seeded, so its initial
-    weights are the seed's.
+    weights are the seed's. With the agent's ``demo_ratio`` > 0 (an addition, not the paper's
+    method) that share of every batch comes from ``demos`` (robomimic's flat fields), replayed
+    as transitions labelled by the base policy (:func:`uarrl.buffer.demonstration_buffer`).
     """
     cfg = cfg or RunConfig()
     obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
@@ -201,6 +205,12 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
         agent = make_agent(obs_dim, act_dim)
         hp = agent.cfg
         buffer = ReplayBuffer(obs_dim, act_dim, hp.buffer_size, seed=cfg.seed)
+        demo_buffer = None
+        if hp.demo_ratio > 0:
+            if demos is None:
+                raise ValueError(f"{type(agent).__name__}: demo_ratio {hp.demo_ratio} needs demonstrations (demos=...)")
+            demo_buffer = demonstration_buffer(demos, copy.deepcopy(base), hp.success_terminal)
+            demo_buffer.rng = buffer.rng  # one sampling stream, checkpointed with the online buffer
         eval_base, eval_switch = copy.deepcopy(base), copy.deepcopy(switch)  # own recurrent state
         ckpt, fingerprint, (step, episode, records, stats, wall_before) = start_or_resume(cfg, agent, switch, buffer,
                                                                                        resume)
@@ -246,7 +256,8 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
             if step >= hp.learning_starts and len(buffer) >= hp.batch_size:
                 for _ in range(hp.utd_ratio):  # Eqs. 9-11
                     update_actor = not burn_in and agent.num_updates % hp.actor_every == 0
-                    batch = buffer.sample(hp.batch_size, agent.device, hp.n_step, hp.gamma)
+                    batch = sample_mixed(buffer, demo_buffer, hp.batch_size, hp.demo_ratio, agent.device,
+                                         hp.n_step, hp.gamma)
                     stats.add_losses(agent.update(batch, update_actor))
 
             if terminated or truncated:

@@ -95,6 +95,50 @@ class ReplayBuffer:
         self.rng.bit_generator.state = state["rng"]
 
 
+def sample_mixed(online: ReplayBuffer, demos: ReplayBuffer | None, batch_size: int, demo_ratio: float,
+                 device: torch.device | str = "cpu", n_step: int = 1, gamma: float = 1.0) -> dict[str, torch.Tensor]:
+    """A batch of ``round(demo_ratio * batch_size)`` demonstration transitions after the online
+    ones (RLPD's symmetric sampling at 0.5); only online ones when ``demos`` is None."""
+    if demos is None:
+        return online.sample(batch_size, device, n_step, gamma)
+    k = round(demo_ratio * batch_size)
+    parts = [online.sample(batch_size - k, device, n_step, gamma), demos.sample(k, device, n_step, gamma)]
+    return {key: torch.cat([part[key] for part in parts]) for key in parts[0]}
+
+
+def demonstration_buffer(demos: dict[str, np.ndarray], base, success_terminal: bool = True,
+                         seed: int = 0) -> ReplayBuffer:
+    """The demonstrations as replay transitions ``(s, a_c, a_b, r, s', a'_b, terminated)``: a_c is the
+    demonstrator's action, a_b and a'_b the base policy's samples along the demonstration (its
+    recurrent state carried through each one, as in a rollout). A demonstration that ends with a
+    reward ended in success: terminal, unless ``success_terminal`` is False (the authors' episode ends).
+
+    ``demos`` holds robomimic's flat fields (``obs``, ``next_obs``, ``actions``, ``rewards``,
+    ``episode``), e.g. the base policy's training data. For RLPD/IBRL-style sampling of half of
+    each batch from demonstrations (:func:`uarrl.algorithm.learn` with ``demo_ratio``).
+    """
+    missing = [k for k in ("obs", "next_obs", "actions", "rewards", "episode") if k not in demos]
+    if missing:
+        raise ValueError(f"demonstration_buffer: the demonstrations lack {missing}")
+    obs_dim, act_dim = demos["obs"].shape[1], demos["actions"].shape[1]
+    if (obs_dim, act_dim) != (base.obs_dim, base.act_dim):
+        raise ValueError(f"demonstration_buffer: demonstrations have (obs {obs_dim}, act {act_dim}), the base "
+                         f"policy (obs {base.obs_dim}, act {base.act_dim})")
+    buffer = ReplayBuffer(obs_dim, act_dim, len(demos["obs"]), seed=seed)
+    for episode in np.unique(demos["episode"]):
+        rows = np.flatnonzero(demos["episode"] == episode)
+        base.reset()
+        a_b = base.act(demos["obs"][rows[0]][None])[0]  # a_b ~ pi_b(s_0)
+        for i, row in enumerate(rows):
+            a_b_next = base.act(demos["next_obs"][row][None])[0]  # a'_b ~ pi_b(s_t+1) in context
+            last = i == len(rows) - 1
+            success = last and demos["rewards"][row] > 0
+            buffer.add(demos["obs"][row], np.clip(demos["actions"][row], -1, 1), a_b, demos["rewards"][row],
+                       demos["next_obs"][row], a_b_next, success and success_terminal, last)
+            a_b = a_b_next  # within a demonstration s'_t is s_t+1
+    return buffer
+
+
 def returns_to_go(data: dict[str, np.ndarray], gamma: float,
                   success_terminal: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """The discounted return G_t = r_t + gamma G_t+1 reached after each stored transition, and

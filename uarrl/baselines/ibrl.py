@@ -65,6 +65,7 @@ class IBRLConfig:
     critic_burn_in: int = 0
     timeout_terminal: bool = False  # as SACConfig's
     success_terminal: bool = True  # as SACConfig's
+    demo_ratio: float = 0.0  # as SACConfig's
     buffer_size: int = 1_000_000
     device: str = "auto"
 
@@ -77,6 +78,8 @@ class IBRLConfig:
             raise ValueError(f"IBRLConfig.beta must be > 0 (math.inf for the argmax), got {self.beta}")
         if not 0.0 <= self.actor_dropout < 1.0:
             raise ValueError(f"IBRLConfig.actor_dropout must be in [0, 1), got {self.actor_dropout}")
+        if not 0.0 <= self.demo_ratio < 1.0:
+            raise ValueError(f"{type(self).__name__}.demo_ratio must be in [0, 1), got {self.demo_ratio}")
         for name in ("utd_ratio", "actor_every", "batch_size", "buffer_size", "n_step"):
             if getattr(self, name) < 1:
                 raise ValueError(f"IBRLConfig.{name} must be >= 1, got {getattr(self, name)}")

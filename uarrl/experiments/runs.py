@@ -261,9 +261,13 @@ def run_experiment(spec: RunSpec, layout: Layout, device: str = "auto", progress
             return dppo.run(make(task, spec.horizon), make(task, spec.horizon), base, config, cfg, resume)
     else:
         make_agent, switch = method_parts(spec, base, base_spec, layout, device)
+        # replayed beside the online data only when asked for (an addition to the paper's method)
+        with_demos = max(spec.sac.get("demo_ratio", 0.0), spec.ibrl.get("demo_ratio", 0.0)) > 0
+        demos = load_training_data(base_spec, layout.data) if with_demos else None
 
         def train(resume: bool):
-            return learn(make(task, spec.horizon), make(task, spec.horizon), base, make_agent, switch, cfg, resume)
+            return learn(make(task, spec.horizon), make(task, spec.horizon), base, make_agent, switch, cfg, resume,
+                         demos)
     try:
         records, _ = train(resume=True)
     except CheckpointMismatch as err:
