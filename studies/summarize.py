@@ -12,6 +12,7 @@ over seeds.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -36,7 +37,10 @@ def main() -> None:
     parser.add_argument("--root", type=Path, default=Path(__file__).resolve().parents[1])
     args = parser.parse_args()
     layout = Layout("paper", args.root, study=args.grid)
-    summary = summarize_study(layout.runs)
+    try:
+        summary = summarize_study(layout.runs)
+    except (FileNotFoundError, ValueError) as err:  # no records, or a broken one: say which
+        sys.exit(f"summarize {args.grid}: {err}")
     with atomic_path(layout.runs.parent / "summary.csv") as tmp:
         summary.to_csv(tmp, index=False, float_format="%.4g")
     frame = pd.concat([read_run(p).assign(cell=p.parent.name) for p in sorted(layout.runs.glob("*/*.csv"))

@@ -1,11 +1,12 @@
 import json
+import sys
 
 import numpy as np
 import pandas as pd
 import pytest
 import yaml
 
-from helpers import ROOT, load_runner, synthetic
+from helpers import ROOT, load_runner, sh, synthetic
 from uarrl.datasets import write_robomimic
 from uarrl.datasets.generate_kitchen import generate_kitchen
 from uarrl.experiments.base_policies import BasePolicySpec, train_base_policy
@@ -340,16 +341,22 @@ def test_a_study_keeps_its_runs_apart_and_reads_its_critic(setup):
     assert row["last_Q_timeout"] == pytest.approx(critic["Q_timeout"].iloc[-1])
 
 
-def test_a_study_summary_counts_steps_to_target_last_three_and_lowest(tmp_path):
+def write_study_records(folder):
+    """Two seeds of one study cell "c" (rpl, setting "a") with known success, entropy and |a_r|."""
     for seed, success in ((0, [0.7, 0.2, 0.96, 1.0, 0.9]), (1, [0.6, 0.5, 0.8, 0.9, 0.7])):
         frame = pd.DataFrame({"task": "lift", "base": "gmm", "method": "rpl", "metric": "none", "seed": seed,
                               "step": [0, 10_000, 20_000, 30_000, 40_000], "success_rate": success,
                               "base_action_fraction": 0.0, "tau": np.nan, "condition": "a", "run_id": f"c_s{seed}",
                               "wall_s": 1.0, "entropy": [np.nan, 4.0 + seed, 3.0, 2.0 + seed, 1.0],
                               "abs_a_r": [np.nan, 0.5, 0.4, 0.3, 0.2]})
-        (tmp_path / "c").mkdir(exist_ok=True)
-        frame.to_csv(tmp_path / "c" / f"c_s{seed}.csv", index=False)
-        (tmp_path / "c" / f"c_s{seed}.json").write_text(json.dumps({"method": "rpl", "condition": "a", "sac": {}}))
+        frame["base_policy"] = "lift-gmm"
+        (folder / "c").mkdir(parents=True, exist_ok=True)
+        frame.to_csv(folder / "c" / f"c_s{seed}.csv", index=False)
+        (folder / "c" / f"c_s{seed}.json").write_text(json.dumps({"method": "rpl", "condition": "a", "sac": {}}))
+
+
+def test_a_study_summary_counts_steps_to_target_last_three_and_lowest(tmp_path):
+    write_study_records(tmp_path)
     row = summarize_study(tmp_path).iloc[0]
     assert (row["seeds_at_target"], row["mean_steps_to_target"]) == (1, 20_000)
     assert row["last3_mean"] == pytest.approx(((0.96 + 1.0 + 0.9) / 3 + (0.8 + 0.9 + 0.7) / 3) / 2)
@@ -376,3 +383,14 @@ def test_the_study_grids_load_and_build_their_runs():
         study_specs(grids[first], params, only=["nope"])
     with pytest.raises(ValueError, match="no study grid 'nope'"):
         load_grid(ROOT / "studies/grids.yaml", "nope")
+
+
+def test_summarize_writes_a_studys_table_and_figure(tmp_path):
+    write_study_records(tmp_path / "results/paper/studies/g/runs")
+    sh(sys.executable, str(ROOT / "studies/summarize.py"), "g", "--root", str(tmp_path), cwd=tmp_path)
+    table = pd.read_csv(tmp_path / "results/paper/studies/g/summary.csv")
+    assert table["cell"].tolist() == ["c"] and table["seeds_at_target"].tolist() == [1]
+    assert all((tmp_path / f"figures/paper/studies/g.{ext}").stat().st_size > 0 for ext in ("png", "pdf"))
+    failed = sh(sys.executable, str(ROOT / "studies/summarize.py"), "other", "--root", str(tmp_path), cwd=tmp_path,
+                check=False)
+    assert failed.returncode != 0 and "no study records" in failed.stderr
