@@ -452,3 +452,21 @@ stages:
           cache: false
       - results/${profile}/kitchen_summary.csv:
           cache: false
+
+  study_summaries:  # a learner study's table and figure, redrawn from its records in git (studies/run_study.py)
+    foreach: [h1-noise]  # the grids whose records are in git
+    do:
+      cmd: python studies/summarize.py ${item}
+      deps:
+        - studies/summarize.py
+        - uarrl/experiments/studies.py
+        - uarrl/experiments/results.py
+        - uarrl/plotting.py
+        - results/paper/studies/${item}/runs
+      outs:
+        - results/paper/studies/${item}/summary.csv:
+            cache: false
+        - figures/paper/studies/${item}.png:
+            cache: false
+        - figures/paper/studies/${item}.pdf:
+            cache: false

@@ -17,7 +17,6 @@ h1-noise:
   settings:
     default: {}  # the same code's reference: the log-std head's default initialisation
     std0.1: {sac: {init_log_std: -2.302585}}  # log 0.1
-    std0.1-fixed: {sac: {init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
 h2-episode-ends:
   about: >-
     Hypothesis 2: the authors' code stored time-outs as terminal and bootstrapped successes
