@@ -19,6 +19,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import FuncFormatter  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from uarrl.experiments.layout import Layout  # noqa: E402
@@ -52,6 +53,7 @@ def main() -> None:
         learning_curves(ax, frame.dropna(subset=[y]), y=y, ylabel=PANELS[y],
                         hue_order=sorted(frame["label"].unique()))
         ax.legend(fontsize=7)
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x / 1000:g}k"))
     base = frame["base_policy"].iloc[0]
     fig.suptitle(f"study {args.grid}: {base}", fontsize=10)
     stamp(fig, "paper", frame)
