@@ -462,7 +462,7 @@ stages:
         - uarrl/experiments/studies.py
         - uarrl/experiments/results.py
         - uarrl/plotting.py
-        - results/paper/studies/${item}/runs
+        - results/paper/studies/${item}/records
       outs:
         - results/paper/studies/${item}/summary.csv:
             cache: false

@@ -7,7 +7,7 @@ The runs use the paper profile's demonstrations, base policy and calibration und
 (`dvc repro` with profile paper, or notebooks 01-03 on the base) and notebook 04's paper-profile
 settings (decay rate, the baselines'), two side by side on one thread each. They checkpoint into
 ``runs/paper/studies/<grid>/`` and resume from there (a longer ``--steps`` continues them); each
-writes ``results/paper/studies/<grid>/runs/<cell>/<run_id>.csv``, its settings as ``.json`` and the
+writes ``results/paper/studies/<grid>/records/<cell>/<run_id>.csv``, its settings as ``.json`` and the
 critic against the return as ``critic_<run_id>.csv``. Then `python studies/summarize.py <grid>`.
 
 A long study runs from a worktree pinned to a commit, ``PYTHONPATH=<worktree> python

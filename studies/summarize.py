@@ -2,7 +2,7 @@
 
     python studies/summarize.py h1-noise [--root .]
 
-Reads ``results/paper/studies/<grid>/runs/`` (studies/run_study.py) and writes
+Reads ``results/paper/studies/<grid>/records/`` (studies/run_study.py) and writes
 ``results/paper/studies/<grid>/summary.csv`` (:func:`uarrl.experiments.studies.summarize_study`,
 one row per method x setting) and ``figures/paper/studies/<grid>.png``/``.pdf``: success rate,
 the residual's entropy and its mean |a_r| against env steps, one curve per setting with a 95% band

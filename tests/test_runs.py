@@ -327,7 +327,7 @@ def test_a_study_keeps_its_runs_apart_and_reads_its_critic(setup):
     spec = RunSpec(base="lift-mlp", method="rpl", condition="std0.1", total_steps=60, eval_every=30,
                    eval_episodes=1, checkpoint_every=10, sac={**SAC, "init_log_std": -2.3}, horizon=HORIZON)
     frame = run_experiment(spec, layout, device="cpu", progress=False)
-    assert (setup.root / "results/smoke/studies/probe/runs" / spec.cell / f"{spec.run_id}.csv").is_file()
+    assert (setup.root / "results/smoke/studies/probe/records" / spec.cell / f"{spec.run_id}.csv").is_file()
     assert (setup.root / "runs/smoke/studies/probe" / f"{spec.run_id}.pt").is_file()
     assert not (setup.runs / spec.cell).exists()  # not in the pipeline's folders
     assert frame["abs_a_r"].iloc[-1] < 0.3  # the residual starts with a small noise (std 0.1)
@@ -386,7 +386,7 @@ def test_the_study_grids_load_and_build_their_runs():
 
 
 def test_summarize_writes_a_studys_table_and_figure(tmp_path):
-    write_study_records(tmp_path / "results/paper/studies/g/runs")
+    write_study_records(tmp_path / "results/paper/studies/g/records")
     sh(sys.executable, str(ROOT / "studies/summarize.py"), "g", "--root", str(tmp_path), cwd=tmp_path)
     table = pd.read_csv(tmp_path / "results/paper/studies/g/summary.csv")
     assert table["cell"].tolist() == ["c"] and table["seeds_at_target"].tolist() == [1]

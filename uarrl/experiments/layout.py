@@ -10,7 +10,7 @@ Every pipeline stage reads and writes under its profile's folders, so the ``quic
     runs/<profile>/studies/<study>/<run_id>.pt    a learner study's checkpoints (studies/run_study.py)
     runs/<profile>/notebooks/*.ipynb              executed notebooks
     results/<profile>/calibration/<name>.json     U per metric of a base policy (notebook 03)
-    results/<profile>/studies/<study>/runs/<cell>/  a learner study's run records, committed
+    results/<profile>/studies/<study>/records/<cell>/  a learner study's run records, committed
     results/<profile>/...                         small tables, committed
     figures/<profile>/...                         figures, committed
 """
@@ -58,7 +58,7 @@ class Layout:
     def runs(self) -> Path:
         """One folder per run cell (base, method, condition) holding a CSV per seed."""
         if self.study is not None:
-            return self.results / "studies" / self.study / "runs"
+            return self.results / "studies" / self.study / "records"  # committed: not named runs/, which git ignores
         return self.results / "runs"
 
     @property

@@ -5,7 +5,7 @@ and its *settings*: each a condition of notebook 04 (overrides of RunSpec fields
 into the paper profile's). :func:`study_specs` turns it into run specs; the runs go through
 :func:`uarrl.experiments.runs.run_experiments` like every other run, under a
 :class:`~uarrl.experiments.layout.Layout` with ``study=<grid>``, so their records
-(``results/paper/studies/<grid>/runs/<cell>/<run_id>.csv`` and ``.json``) and checkpoints stay
+(``results/paper/studies/<grid>/records/<cell>/<run_id>.csv`` and ``.json``) and checkpoints stay
 apart from the pipeline's. After a run, :func:`critic_vs_return` on its checkpoint writes
 ``critic_<run_id>.csv``: does the critic know what happened?
 
