@@ -125,6 +125,7 @@ def curves_section() -> str:
             f"Lift-GMM ours per commit, evaluation every {record['settings']['eval_every']} steps over "
             f"{record['settings']['eval_episodes']} episodes. Success per evaluation (all seeds' episodes pooled; "
             "per seed in brackets) and Fisher's exact test between the commits:\n",
+            *([f"({record['note']}.)\n"] if record.get("note") else []),
             "| step | " + " | ".join(commits) + " | Fisher p |", "|---|---|---|---|"]
     for row in record["per_step"]:
         cells = [f"{row[f'success {c}']:.2f} {row[f'seeds {c}']}" for c in commits]
