@@ -110,9 +110,9 @@ def stored(monkeypatch):
     rows = []
     original = ReplayBuffer.add
 
-    def spy(self, obs, a_c, a_b, reward, next_obs, next_a_b, terminated):
+    def spy(self, obs, a_c, a_b, reward, next_obs, next_a_b, terminated, last=None):
         rows.append((reward, terminated))
-        original(self, obs, a_c, a_b, reward, next_obs, next_a_b, terminated)
+        original(self, obs, a_c, a_b, reward, next_obs, next_a_b, terminated, last)
 
     monkeypatch.setattr(ReplayBuffer, "add", spy)
     return rows
