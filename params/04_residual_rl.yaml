@@ -1,5 +1,5 @@
 # Parameters of notebooks/04_residual_rl.py; the cell (base, method, condition) comes from the
-# DVC foreach. Top-level values are the paper's budgets (REFERENCE.md §1: Lift 5e5, Can 1.1e6,
+# DVC foreach. Top-level values are the paper's budgets (docs/paper_notes.md: Lift 5e5, Can 1.1e6,
 # Square 1.75e6, Kitchen 9e5 env steps; 5 seeds; evaluation every 50k steps over 20 episodes) and
 # its decay rates (Table 3; it gives none for Kitchen partial and mixed, which take Kitchen
 # Complete's); `profiles` scales them down. U is always the calibrated one (notebook 03).

@@ -41,7 +41,7 @@ from uarrl.utils import check_obs, resolve_device
 
 @dataclass
 class IBRLConfig:
-    """IBRL's hyperparameters (REFERENCE.md section 3); the loop's settings use the same names as SACConfig."""
+    """IBRL's hyperparameters (as its public code sets them: docs/paper_notes.md); the loop's settings use the same names as SACConfig."""
 
     hidden_sizes: tuple[int, ...] = (1024, 1024)  # actor and each critic
     lr: float = 1e-4  # actor and critics

@@ -35,7 +35,7 @@ KINDS = {"gmm": GMMRNNPolicy, "diffusion": DiffusionPolicy, "mlp": MLPPolicy}
 ROBOSUITE_ACT_DIM = 7
 DATASETS = {**{task: ("ph", "mh") for task in ROBOSUITE_TASKS},  # task -> the datasets it trains on
             **{task: (name,) for task, name in kitchen.TASKS.items()}}
-# The paper's base-policy success at the start of its curves (REFERENCE.md section 1); MLP Lift
+# The paper's base-policy success at the start of its curves (docs/paper_notes.md); MLP Lift
 # is read off the critic ablation (about 0.7).
 PAPER_BASE_SUCCESS = {("lift", "gmm"): 0.80, ("can", "gmm"): 0.40, ("square", "gmm"): 0.55,
                       ("can", "diffusion"): 0.65, ("square", "diffusion"): 0.19, ("lift", "mlp"): 0.70}
