@@ -118,6 +118,11 @@ def _at(run: pd.DataFrame, column: str, step: int) -> float:
     return float(row[column].iloc[0]) if len(row) else np.nan
 
 
+def record_paths(runs_dir: str | Path) -> list[Path]:
+    """A study's run CSVs (``<cell>/<run_id>.csv``), without the critic files beside them."""
+    return sorted(p for p in Path(runs_dir).glob("*/*.csv") if not p.name.startswith("critic_"))
+
+
 def summarize_study(runs_dir: str | Path) -> pd.DataFrame:
     """One row per cell (method x setting) of a study's records: seeds, budget, the first step
     each seed reached :data:`TARGET` (``seeds_at_target`` of them; the mean step among those),
@@ -125,7 +130,7 @@ def summarize_study(runs_dir: str | Path) -> pd.DataFrame:
     single evaluation, the residual's entropy and mean |a_r| at :data:`AT_STEPS`, and the critic
     against the return on the last window of each run's ``critic_<run_id>.csv`` (means over seeds)."""
     runs_dir = Path(runs_dir)
-    paths = sorted(p for p in runs_dir.glob("*/*.csv") if not p.name.startswith("critic_"))
+    paths = record_paths(runs_dir)
     if not paths:
         raise FileNotFoundError(f"no study records in {runs_dir}; run studies/run_study.py first")
     rows = []
