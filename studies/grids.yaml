@@ -17,6 +17,7 @@ h1-noise:
   settings:
     default: {}  # the same code's reference: the log-std head's default initialisation
     std0.1: {sac: {init_log_std: -2.302585}}  # log 0.1
+    std0.1-fixed: {sac: {init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}  # no entropy drift
 h2-episode-ends:
   about: >-
     Hypothesis 2: the authors' code stored time-outs as terminal and bootstrapped successes
@@ -47,6 +48,22 @@ h3-networks:
     dropout0.5: {sac: {actor_dropout: 0.5}}
     warmup2000: {sac: {lr_warmup: 2000}}
     actor-mean: {sac: {actor_q: mean}}
+h4-recipe:
+  about: >-
+    Hypothesis 4, first part: the authors' target has no entropy term. With the soft backup, a time-out
+    after 300 steps of entropy bonus is worth more than a success that ends the episode (the default's
+    critic: Q 1.2 on time-outs whose return is 0), so the residual learns to avoid success. Alone, and
+    with the noise fixed small.
+  base: lift-gmm
+  methods: [rpl]
+  seeds: [0, 1]
+  total_steps: 15000
+  eval_every: 5000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    no-backup-entropy: {sac: {backup_entropy: false}}
+    no-backup-entropy-std0.1-fixed: {sac: {backup_entropy: false, init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
 h5-additions:
   about: >-
     Hypothesis 5: additions that keep a critic honest under sparse rewards: a slower actor (lr 1e-5, one
