@@ -60,6 +60,18 @@ from uarrl.schedules import ExponentialDecay
 from uarrl.uncertainty import DistanceToData, calibrate
 from uarrl.utils import seed_everything
 
+# Every parameter is checked before anything is written: a bad one stops here with one error
+# naming it, and the figures of an earlier run stay as they were.
+sac = SACConfig(hidden_sizes=(hidden, hidden), actor_lr=1e-3, critic_lr=1e-3, gamma=0.97,
+                batch_size=128, learning_starts=500, device=device)
+cfg = RunConfig(total_steps=total_steps, eval_every=eval_every, eval_episodes=eval_episodes, seed=seed)
+ExponentialDecay(U=1.0, decay_rate=decay_rate)  # the decay rate's check; U is calibrated below
+for name, value in (("num_demos", num_demos), ("bc_steps", bc_steps)):
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+if not 0 < quantile < 1:
+    raise ValueError(f"quantile must be in (0, 1), got {quantile!r}")
+
 sns.set_theme(style="whitegrid")
 figures = Path(figures_dir)
 figures.mkdir(parents=True, exist_ok=True)
@@ -153,9 +165,6 @@ fig.savefig(figures / "quickstart_uncertainty.png", dpi=120)
 
 # %%
 schedule = ExponentialDecay(U=U, decay_rate=decay_rate)
-sac = SACConfig(hidden_sizes=(hidden, hidden), actor_lr=1e-3, critic_lr=1e-3, gamma=0.97,
-                batch_size=128, learning_starts=500, device=device)
-cfg = RunConfig(total_steps=total_steps, eval_every=eval_every, eval_episodes=eval_episodes, seed=seed)
 start = time.perf_counter()
 records, agent = run(make("point-gap"), make("point-gap"), base, metric, schedule, sac, cfg)
 minutes = (time.perf_counter() - start) / 60

@@ -49,7 +49,7 @@ import pandas as pd
 import seaborn as sns
 
 from uarrl.evaluation import load_rollouts
-from uarrl.experiments.base_policies import BasePolicySpec, held_out_demos, load_training_data
+from uarrl.experiments.base_policies import BasePolicySpec, base_training_data, held_out_demos
 from uarrl.experiments.calibration import (PAPER_U, along_episodes, make_metric, separation,
                                            threshold_from_rollouts)
 from uarrl.experiments.layout import Layout
@@ -113,7 +113,7 @@ measured, rows = {}, []
 for name in policies:
     policy = load_policy(checkpoints / f"{name}.pt")
     spec = BasePolicySpec(**policy.metadata["spec"])
-    train = load_training_data(spec, layout.data)
+    train = base_training_data(policy, layout.data)  # checks the file is the one pi_b trained on
     records = load_rollouts(checkpoints / f"{name}_rollouts.npz")
     held_out = held_out_demos(spec, layout.data)
     success = [r["success"] for r in records]

@@ -5,7 +5,8 @@
 
 The .py source (jupytext percent format) is the notebook's source of truth; it is converted
 in memory, run with the notebook's own folder as working directory (as in JupyterLab), and the
-executed notebook is written to a temporary file first and renamed when the run succeeded.
+executed notebook is written to a temporary file first and renamed when the run succeeded
+(:func:`uarrl.io.atomic_path`).
 ``-p`` values are parsed as YAML (``-p total_steps 100``, ``-p device cpu``).
 
 Budget profiles: a params file may hold a ``profiles:`` mapping, profile name -> overrides of
@@ -18,6 +19,7 @@ its top-level values (merged into nested mappings). The active profile is ``prof
 from __future__ import annotations
 
 import argparse
+import glob
 import os
 import sys
 import tempfile
@@ -35,6 +37,7 @@ import papermill  # noqa: E402
 import yaml  # noqa: E402
 
 from uarrl.experiments.layout import PROFILES  # noqa: E402
+from uarrl.io import atomic_path  # noqa: E402
 
 
 def read_yaml(path: Path) -> dict:
@@ -110,24 +113,24 @@ def main(argv: list[str] | None = None) -> None:
     check_names(notebook, params, args.notebook)
     args.output.parent.mkdir(parents=True, exist_ok=True)
     os.environ["UARRL_TEXT_PROGRESS"] = "1"  # the kernel inherits it: text bars show in the log
-    fd, source = tempfile.mkstemp(suffix=".ipynb", dir=args.output.parent, prefix=".src-")
-    os.close(fd)
-    fd, tmp_out = tempfile.mkstemp(suffix=".ipynb", dir=args.output.parent, prefix=".run-")
+    # the source papermill reads, beside the output; one an interrupted run of this output left goes first
+    for stale in args.output.parent.glob(f".{glob.escape(args.output.name)}.src-*.ipynb"):
+        stale.unlink(missing_ok=True)
+    fd, source = tempfile.mkstemp(suffix=".ipynb", dir=args.output.parent, prefix=f".{args.output.name}.src-")
     os.close(fd)
     try:
         nbformat.write(notebook, source)
         # shutdown_kernel="immediate": every cell writes its files itself (atomically), so the kernel
         # has nothing left to do at exit; a graceful shutdown waited 2.5 s for it to quit, then
         # sent SIGTERM, 3.1 s idle after every run notebook (0.3 s this way)
-        papermill.execute_notebook(
-            source, tmp_out, parameters=params, cwd=str(args.notebook.resolve().parent),
-            kernel_name="python3", progress_bar=False, log_output=True, shutdown_kernel="immediate",
-        )
-        os.replace(tmp_out, args.output)
+        # the user's umask, stale temporaries removed; ".ipynb" last, as papermill wants it
+        with atomic_path(args.output, suffix=".tmp.ipynb") as tmp_out:
+            papermill.execute_notebook(
+                source, tmp_out, parameters=params, cwd=str(args.notebook.resolve().parent),
+                kernel_name="python3", progress_bar=False, log_output=True, shutdown_kernel="immediate",
+            )
     finally:
-        for path in (source, tmp_out):
-            Path(path).unlink(missing_ok=True)
-
+        Path(source).unlink(missing_ok=True)
 
 if __name__ == "__main__":
     main()

@@ -4,6 +4,8 @@ the figure notebook refuses broken run records.
 The pipeline notebooks (01-09) run in tests/test_pipeline.py under `dvc repro` with the smoke profile."""
 
 import json
+import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -35,6 +37,10 @@ def test_quickstart_runs_with_tiny_parameters(tmp_path):
     )
     assert result.returncode == 0, result.stderr[-3000:]
     assert out.is_file()
+    umask = os.umask(0)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~umask  # as any file the user writes, not 0600
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["figures", "quickstart.ipynb", "quickstart.json"]
     summary = json.loads((tmp_path / "quickstart.json").read_text())
     assert [p["step"] for p in summary["curve"]] == [0, 300, 600]
     assert sorted(p.name for p in (tmp_path / "figures").iterdir()) == [
@@ -56,6 +62,25 @@ def test_bad_params_fail_with_one_clear_message(tmp_path, content, message):
     assert result.returncode != 0
     assert message in result.stderr
     assert not out.exists()
+
+
+@pytest.mark.parametrize("name, value, message", [
+    ("total_steps", 0, r"RunConfig.total_steps must be an integer in \[1, inf\), got 0"),
+    ("quantile", 2, r"quantile must be in \(0, 1\), got 2"),
+    ("decay_rate", -5, r"ExponentialDecay.decay_rate must be a number in \(0, inf\), got -5"),
+])
+def test_a_bad_value_stops_the_quickstart_before_it_writes_anything(tmp_path, name, value, message):
+    figures = tmp_path / "figures"
+    figures.mkdir()
+    (figures / "quickstart_base_policy.png").write_bytes(b"an earlier run's figure")
+    out = tmp_path / "out.ipynb"
+    result = run_notebook("notebooks/00_quickstart.py", ROOT / "params" / "00_quickstart.yaml", out,
+                          (name, value), ("figures_dir", figures), ("results_path", tmp_path / "q.json"))
+    assert result.returncode != 0
+    assert re.search(message, result.stderr), result.stderr[-2000:]
+    assert [p.name for p in figures.iterdir()] == ["quickstart_base_policy.png"]
+    assert (figures / "quickstart_base_policy.png").read_bytes() == b"an earlier run's figure"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["figures"]  # no notebook, no temporary files
 
 
 @pytest.mark.parametrize("notebook", sorted((ROOT / "notebooks").glob("*.py")), ids=lambda p: p.name)

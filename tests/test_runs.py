@@ -7,6 +7,7 @@ import pytest
 import yaml
 
 from helpers import ROOT, load_runner, sh, synthetic
+from uarrl.agent import SACConfig
 from uarrl.datasets import write_robomimic
 from uarrl.datasets.generate_kitchen import generate_kitchen
 from uarrl.experiments.base_policies import BasePolicySpec, train_base_policy
@@ -52,7 +53,11 @@ def test_a_run_writes_tidy_records_and_its_spec(setup):
     assert on_disk["step"].tolist() == [0, 60]
     assert set(on_disk["task"]) == {"lift"} and set(on_disk["method"]) == {"ours"}
     assert on_disk["tau"].iloc[0] == 2.5  # the calibrated U starts the decay
-    assert json.loads((setup.runs / spec.cell / f"{spec.run_id}.json").read_text())["base"] == "lift-mlp"
+    settings = json.loads((setup.runs / spec.cell / f"{spec.run_id}.json").read_text())
+    assert settings["base"] == "lift-mlp"
+    # the learner's settings as resolved: the spec's overrides and every default it left alone
+    assert settings["learner"]["batch_size"] == 16 and settings["learner"]["hidden_sizes"] == [8]
+    assert settings["learner"]["gamma"] == SACConfig().gamma and "device" not in settings["learner"]
 
 
 def test_conditions_change_the_schedule_and_the_cell(setup):
@@ -225,8 +230,10 @@ def test_a_stale_checkpoint_is_not_resumed(setup, capsys):
     state = {"kind": "ResidualRun", "fingerprint": {"run": {"provenance": {"code": "old"}}}}
     torch.save(state, path)
     again = run_experiment(spec, layout, device="cpu", progress=False)
-    assert "starting lift-mlp_rpl_stale_s0 over" in capsys.readouterr().out
+    assert "lift-mlp_rpl_stale_s0: checkpoint" in capsys.readouterr().out
     pd.testing.assert_frame_equal(again.drop(columns="wall_s"), fresh.drop(columns="wall_s"))
+    kept = list(path.parent.glob(f"{path.stem}.replaced-*.pt"))  # the stale one is renamed, not overwritten
+    assert len(kept) == 1 and torch.load(kept[0], weights_only=False) == state
 
 
 def test_the_records_of_a_run_under_way_are_read_from_its_checkpoint(setup):

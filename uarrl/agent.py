@@ -26,7 +26,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from uarrl.utils import check_obs, resolve_device
+from uarrl.utils import check_loop_settings, check_number, check_obs, check_obs_actions, resolve_device
 
 CRITIC_INPUTS = ("combined", "residual")
 ACTIVATIONS = {"relu": nn.ReLU, "tanh": nn.Tanh}
@@ -99,21 +99,13 @@ class SACConfig:
             raise ValueError(f"unknown activation {self.activation!r}; choose one of {tuple(ACTIVATIONS)}")
         if self.actor_q not in (None, "min", "mean"):
             raise ValueError(f"SACConfig.actor_q must be None, 'min' or 'mean', got {self.actor_q!r}")
-        if not 0.0 <= self.actor_dropout < 1.0:
-            raise ValueError(f"SACConfig.actor_dropout must be in [0, 1), got {self.actor_dropout}")
-        if self.lr_warmup < 0:
-            raise ValueError(f"SACConfig.lr_warmup must be >= 0, got {self.lr_warmup}")
-        if self.residual_scale <= 0:
-            raise ValueError(f"SACConfig.residual_scale must be > 0, got {self.residual_scale}")
-        if not 0.0 <= self.demo_ratio < 1.0:
-            raise ValueError(f"{type(self).__name__}.demo_ratio must be in [0, 1), got {self.demo_ratio}")
-        for name in ("utd_ratio", "actor_every", "batch_size", "num_critics", "buffer_size", "n_step"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"SACConfig.{name} must be >= 1, got {getattr(self, name)}")
-        if self.critic_subset is not None and not 1 <= self.critic_subset <= self.num_critics:
-            raise ValueError(f"SACConfig: need 1 <= critic_subset <= num_critics, got "
-                             f"{self.critic_subset} and {self.num_critics}")
-        self.hidden_sizes = tuple(self.hidden_sizes)
+        check_loop_settings(self)
+        for name in ("actor_lr", "critic_lr", "temperature_lr", "init_temperature"):
+            check_number(self, name, "(0, inf)")
+        check_number(self, "lr_warmup", "[0, inf)", integer=True)
+        for name in ("target_entropy", "init_log_std"):
+            if getattr(self, name) is not None:
+                check_number(self, name, "(-inf, inf)")
         if self.target_clip is not None:
             self.target_clip = tuple(self.target_clip)
             if len(self.target_clip) != 2 or not self.target_clip[0] < self.target_clip[1]:
@@ -220,6 +212,7 @@ class ResidualSAC:
     def act(self, obs: np.ndarray, a_b: np.ndarray, deterministic: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """The combined actions ``a_c = clip(a_b + scale * a_r, -1, 1)`` (Eq. 1) and, per row,
         whether a_c is the base action itself (never, for a residual agent)."""
+        obs, a_b = check_obs_actions(obs, a_b, self.obs_dim, self.act_dim, "ResidualSAC.act")
         a_r = self.residual(obs, deterministic)
         a_c = np.clip(a_b + self.cfg.residual_scale * a_r, -1.0, 1.0)
         return a_c, np.zeros(len(a_c), bool)

@@ -29,9 +29,13 @@ seeded from (seed, episode index), and the checkpoint is written before the next
 
 from __future__ import annotations
 
+import contextlib
 import copy
+import fcntl
 import math
+import os
 import random
+import socket
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -43,7 +47,8 @@ from uarrl.agent import ResidualSAC, SACConfig
 from uarrl.buffer import ReplayBuffer, demonstration_buffer, sample_mixed
 from uarrl.gating import UncertaintyGate
 from uarrl.io import atomic_torch_save, load_checkpoint
-from uarrl.utils import keep_freed_memory, progress_bar, seed_everything, torch_threads
+from uarrl.policies.base import weights_digest
+from uarrl.utils import check_number, keep_freed_memory, progress_bar, seed_everything, torch_threads
 
 
 @dataclass
@@ -70,10 +75,11 @@ class RunConfig:
 
     def __post_init__(self):
         for name in ("total_steps", "eval_every", "eval_episodes", "checkpoint_every"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"RunConfig.{name} must be >= 1, got {getattr(self, name)}")
-        if self.threads is not None and self.threads < 1:
-            raise ValueError(f"RunConfig.threads must be >= 1 or None, got {self.threads}")
+            check_number(self, name, "[1, inf)", integer=True)
+        check_number(self, "seed", "[0, inf)", integer=True)
+        check_number(self, "progress_mininterval", "[0, inf)")
+        if self.threads is not None:
+            check_number(self, "threads", "[1, inf)", integer=True)
 
 
 class CheckpointMismatch(ValueError):
@@ -199,7 +205,7 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
             f"base policy dims (obs {base.obs_dim}, act {base.act_dim}) do not match the "
             f"environment's (obs {obs_dim}, act {act_dim})"
         )
-    with torch_threads(cfg.threads):
+    with torch_threads(cfg.threads), checkpoint_lock(cfg.checkpoint_path):  # one run per checkpoint at a time
         seed_everything(cfg.seed)
         keep_freed_memory()  # no page faults per update (Linux)
         agent = make_agent(obs_dim, act_dim)
@@ -213,7 +219,7 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
             demo_buffer.rng = buffer.rng  # one sampling stream, checkpointed with the online buffer
         eval_base, eval_switch = copy.deepcopy(base), copy.deepcopy(switch)  # own recurrent state
         ckpt, fingerprint, (step, episode, records, stats, wall_before) = start_or_resume(cfg, agent, switch, buffer,
-                                                                                       resume)
+                                                                                       resume, base)
         started = time.perf_counter()
 
         def wall() -> float:  # seconds spent in this run, summed over resumes
@@ -275,23 +281,63 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
         return records, agent
 
 
-def start_or_resume(cfg: RunConfig, agent, switch, buffer, resume: bool):
+class CheckpointInUse(RuntimeError):
+    """Another process is running from the same checkpoint."""
+
+
+@contextlib.contextmanager
+def checkpoint_lock(checkpoint_path: str | Path | None):
+    """Hold an exclusive lock on a run's checkpoint (``<checkpoint>.lock``) while the run goes.
+
+    A second run of the same checkpoint (two ``dvc repro``s, a notebook run beside the pipeline)
+    would start over it, or resume it and write over the first's progress; it is refused, naming
+    the process that holds it. The kernel drops the lock when its holder dies (kill -9 included).
+    """
+    if checkpoint_path is None:
+        yield
+        return
+    lock = Path(str(checkpoint_path) + ".lock")
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    with open(lock, "a+") as f:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            f.seek(0)
+            holder = f.read().strip() or "another process"
+            raise CheckpointInUse(f"{checkpoint_path} is in use by {holder}: a second run of it would overwrite "
+                                  "the first's progress; wait for that run or stop it") from None
+        f.seek(0)
+        f.truncate()
+        f.write(f"process {os.getpid()} on {socket.gethostname()}")
+        f.flush()
+        try:
+            yield
+        finally:
+            lock.unlink(missing_ok=True)
+
+
+def start_or_resume(cfg: RunConfig, agent, switch, buffer, resume: bool, base):
     """``(checkpoint path or None, fingerprint, (step, episode, records, stats, wall_s))``: a fresh
     start, or the state of ``cfg.checkpoint_path`` loaded into ``agent`` and ``buffer``."""
-    fingerprint = fingerprint_of(agent, cfg, switch)
+    fingerprint = fingerprint_of(agent, cfg, switch, base)
     ckpt = Path(cfg.checkpoint_path) if cfg.checkpoint_path else None
     if ckpt is not None and resume and ckpt.exists():
-        return ckpt, fingerprint, load_run(ckpt, fingerprint, agent, buffer)
+        state = load_run(ckpt, fingerprint, agent, buffer)
+        if state[0] > cfg.total_steps:
+            raise ValueError(f"checkpoint {ckpt} is at step {state[0]}, past total_steps {cfg.total_steps}: ask for "
+                             f"at least {state[0]} steps, or start anew with another checkpoint_path")
+        return ckpt, fingerprint, state
     return ckpt, fingerprint, (0, 0, [], TrainStats(), 0.0)
 
 
-def fingerprint_of(agent, cfg: RunConfig, switch) -> dict:
-    """Settings a resumed run must share with the run that wrote the checkpoint."""
+def fingerprint_of(agent, cfg: RunConfig, switch, base) -> dict:
+    """Settings a resumed run must share with the run that wrote the checkpoint, and its base policy's weights."""
     run_cfg = {k: v for k, v in asdict(cfg).items()
                if k not in ("total_steps", "checkpoint_path", "threads") and not k.startswith("progress")}
     # the device and the thread count are where, not what, a run learns: a CPU checkpoint resumes on a GPU
     agent_cfg = {k: v for k, v in asdict(agent.cfg).items() if k != "device"}
-    return {"agent": type(agent).__name__, "config": agent_cfg, "run": run_cfg, "switch": repr(switch)}
+    return {"agent": type(agent).__name__, "config": agent_cfg, "run": run_cfg, "switch": repr(switch),
+            "base": weights_digest(base)}
 
 
 def save_run(path: Path, fingerprint, step, episode, records, stats, agent, buffer, wall_s) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import glob
 import os
 import tempfile
 from contextlib import contextmanager
@@ -11,14 +12,18 @@ import torch
 
 
 @contextmanager
-def atomic_path(path: str | Path):
+def atomic_path(path: str | Path, suffix: str = ".tmp"):
     """Yield a temporary path beside ``path``; rename it onto ``path`` on success, remove it on error.
 
-    Whatever was at ``path`` before stays intact until the new file is complete.
+    Whatever was at ``path`` before stays intact until the new file is complete. Temporaries of
+    ``path`` that a killed writer left (``.<name>.*<suffix>``) are removed first: a file has one
+    writer at a time (a run holds a lock on its checkpoint, :func:`uarrl.algorithm.learn`).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    for stale in path.parent.glob(f".{glob.escape(path.name)}.*{suffix}"):
+        stale.unlink(missing_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
     os.close(fd)
     try:
         yield tmp
@@ -32,9 +37,11 @@ def atomic_path(path: str | Path):
 
 
 def atomic_torch_save(obj, path: str | Path) -> None:
-    """``torch.save`` that never leaves a half-written file."""
-    with atomic_path(path) as tmp:
-        torch.save(obj, tmp)
+    """``torch.save`` that never leaves a half-written file, and writes the same bytes for the same
+    object: given a path, torch names the zip's root folder after it (here a random temporary
+    name), so equal weights saved twice got two SHA-256s; given a file object it writes "archive"."""
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        torch.save(obj, f)
 
 
 def load_checkpoint(path: str | Path, expected_kind: str) -> dict:
@@ -52,13 +59,23 @@ def load_checkpoint(path: str | Path, expected_kind: str) -> dict:
     return state
 
 
-def require_hdf5(path: str | Path, what: str) -> Path:
-    """``path`` as a Path if it is an HDF5 file; else one clear error naming ``what`` was expected."""
+@contextmanager
+def read_hdf5(path: str | Path, what: str):
+    """Open ``path`` for reading as an HDF5 file holding ``what``; one clear error naming the file
+    for a missing, non-HDF5, truncated or corrupt one (h5py's own OSError names neither)."""
     import h5py
 
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"{what} not found: {path}")
     if not h5py.is_hdf5(path):
-        raise ValueError(f"{path} is not an HDF5 file")
-    return path
+        raise ValueError(f"{path} is not an HDF5 file (expected a {what})")
+    try:
+        f = h5py.File(path, "r")
+    except OSError as err:
+        raise ValueError(f"{path}: cannot open the {what}: the HDF5 file is truncated or corrupt ({err})") from None
+    with f:
+        try:
+            yield f
+        except OSError as err:
+            raise ValueError(f"{path}: cannot read the {what}: the HDF5 file is truncated or corrupt ({err})") from None

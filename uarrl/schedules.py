@@ -12,6 +12,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from uarrl.utils import check_number
+
 
 @dataclass(frozen=True)
 class ExponentialDecay:
@@ -20,10 +22,9 @@ class ExponentialDecay:
     minimum: float = 0.0
 
     def __post_init__(self):
-        if self.decay_rate <= 0:
-            raise ValueError(f"ExponentialDecay: decay_rate must be > 0, got {self.decay_rate}")
-        if not 0.0 <= self.minimum <= self.U:
-            raise ValueError(f"ExponentialDecay: need 0 <= minimum <= U, got {self.minimum}, {self.U}")
+        check_number(self, "U", "[0, inf)")  # a NaN or negative U would open the gate everywhere
+        check_number(self, "decay_rate", "(0, inf)")
+        check_number(self, "minimum", f"[0, {self.U}]")
 
     def __call__(self, step: int) -> float:
         return max(self.U * math.exp(-step / self.decay_rate), self.minimum)  # Eq. 6
@@ -32,6 +33,9 @@ class ExponentialDecay:
 @dataclass(frozen=True)
 class Constant:
     U: float
+
+    def __post_init__(self):
+        check_number(self, "U", "[0, inf)")
 
     def __call__(self, step: int) -> float:
         return self.U
@@ -42,8 +46,7 @@ class Progressive:
     H: float
 
     def __post_init__(self):
-        if self.H <= 0:
-            raise ValueError(f"Progressive: H must be > 0, got {self.H}")
+        check_number(self, "H", "(0, inf)")
 
     def __call__(self, step: int) -> float:
         return min(step / self.H, 1.0)

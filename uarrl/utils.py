@@ -6,6 +6,7 @@ import contextlib
 import ctypes
 import dataclasses
 import multiprocessing as mp
+import numbers
 import os
 import random
 import sys
@@ -15,10 +16,18 @@ import torch
 
 
 def resolve_device(device: str | torch.device = "auto") -> torch.device:
-    """``"auto"`` picks CUDA when available, else CPU; anything else is passed to torch."""
+    """``"auto"`` picks CUDA when available, else CPU; anything else is passed to torch, with one
+    clear error for a name torch does not know or a GPU this machine lacks."""
     if str(device) == "auto":
         return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    return torch.device(device)
+    try:
+        resolved = torch.device(device)
+    except (RuntimeError, TypeError):
+        raise ValueError(f"unknown device {device!r}; use 'auto', 'cpu', 'cuda' or 'cuda:N'") from None
+    if resolved.type == "cuda" and not torch.cuda.is_available():
+        raise ValueError(f"device {device!r}: CUDA is not available here (torch {torch.__version__}); "
+                         "use 'auto' or 'cpu'")
+    return resolved
 
 
 def seed_everything(seed: int) -> None:
@@ -60,14 +69,76 @@ def keep_freed_memory() -> bool:
     return bool(libc.mallopt(m_mmap_threshold, 32 << 20)) and bool(libc.mallopt(m_trim_threshold, 1 << 30))
 
 
-def check_obs(obs: np.ndarray, obs_dim: int, who: str) -> np.ndarray:
-    """Return ``obs`` as float32 ``(B, obs_dim)``; raise one clear error on bad shape or NaN."""
+def check_obs(obs: np.ndarray, obs_dim: int, who: str, what: str = "observations") -> np.ndarray:
+    """Return ``obs`` as float32 ``(B, obs_dim)``; raise one clear error on bad shape or NaN
+    (``what``: the name of the batch in the message, e.g. "base actions a_b")."""
     obs = np.asarray(obs, dtype=np.float32)
     if obs.ndim != 2 or obs.shape[1] != obs_dim:
-        raise ValueError(f"{who}: expected observations of shape (B, {obs_dim}), got {obs.shape}")
+        raise ValueError(f"{who}: expected {what} of shape (B, {obs_dim}), got {obs.shape}")
     if not np.isfinite(obs).all():
-        raise ValueError(f"{who}: observation contains NaN or inf")
+        raise ValueError(f"{who}: {what} contain NaN or inf")
     return obs
+
+
+def require_finite(arrays: dict, where: str) -> None:
+    """One clear error naming the array and ``where`` (a file, a demo) if a float array holds NaN or inf."""
+    for key, a in arrays.items():
+        a = np.asarray(a)
+        if np.issubdtype(a.dtype, np.floating) and not np.isfinite(a).all():
+            bad = np.argwhere(~np.isfinite(a))[0]
+            raise ValueError(f"{where}: {key} contains NaN or inf (first at index {tuple(int(i) for i in bad)})")
+
+
+def check_obs_actions(obs, a_b, obs_dim: int, act_dim: int, who: str) -> tuple[np.ndarray, np.ndarray]:
+    """``obs`` and the base actions ``a_b`` for them, checked as :func:`check_obs` does, row for row."""
+    obs = check_obs(obs, obs_dim, who)
+    a_b = check_obs(a_b, act_dim, who, what="base actions a_b")
+    if len(a_b) != len(obs):
+        raise ValueError(f"{who}: {len(a_b)} base actions a_b for {len(obs)} observations")
+    return obs, a_b
+
+
+def check_number(obj, name: str, interval: str, integer: bool = False) -> None:
+    """Raise one clear error unless ``obj.name`` is a number (an integer if ``integer``) in
+    ``interval``, written as in mathematics: ``"(0, 1]"``, ``"[1, inf)"`` (NaN lies in none). The
+    error names the setting; a text value gets a hint (YAML 1.1 reads ``1e-4`` as text)."""
+    value = getattr(obj, name)
+    low, high = (float(x) for x in interval[1:-1].split(","))
+    kind = numbers.Integral if integer else numbers.Real
+    ok = (isinstance(value, kind) and not isinstance(value, bool)
+          and (low < value if interval[0] == "(" else low <= value)
+          and (value < high if interval[-1] == ")" else value <= high))
+    if not ok:
+        what = "an integer" if integer else "a number"
+        hint = " (a text value: YAML reads 1e-4 as text, write 1.0e-4)" if isinstance(value, str) else ""
+        raise ValueError(f"{type(obj).__name__}.{name} must be {what} in {interval}, got {value!r}{hint}")
+
+
+def check_sizes(obj, name: str) -> None:
+    """``obj.name`` as a non-empty tuple of layer widths >= 1, or one clear error."""
+    sizes = getattr(obj, name)
+    if (not isinstance(sizes, (list, tuple)) or not sizes
+            or not all(isinstance(h, numbers.Integral) and not isinstance(h, bool) and h >= 1 for h in sizes)):
+        raise ValueError(f"{type(obj).__name__}.{name} must be a non-empty list of layer widths >= 1, got {sizes!r}")
+    setattr(obj, name, tuple(int(h) for h in sizes))
+
+
+def check_loop_settings(cfg) -> None:
+    """The checks every off-policy learner's config shares (SACConfig, IBRLConfig): the loop's
+    integers, the discount and target step, the demonstrations' share of a batch, the device."""
+    for name in ("utd_ratio", "actor_every", "batch_size", "buffer_size", "n_step", "num_critics"):
+        check_number(cfg, name, "[1, inf)", integer=True)
+    for name in ("learning_starts", "critic_burn_in"):
+        check_number(cfg, name, "[0, inf)", integer=True)
+    for name in ("gamma", "polyak"):
+        check_number(cfg, name, "(0, 1]")
+    check_number(cfg, "demo_ratio", "[0, 1)")
+    check_number(cfg, "actor_dropout", "[0, 1)")
+    check_number(cfg, "residual_scale", "(0, inf)")
+    check_sizes(cfg, "hidden_sizes")
+    if cfg.critic_subset is not None:
+        check_number(cfg, "critic_subset", f"[1, {cfg.num_critics}]", integer=True)
+    resolve_device(cfg.device)
 
 
 def from_params(cls, params, who: str):

@@ -36,10 +36,11 @@ from torch import nn
 from torch.distributions import Normal
 
 from uarrl.agent import check_finite, mlp
-from uarrl.algorithm import RunConfig, TrainStats, episode_seed, evaluate, save_run, start_or_resume
+from uarrl.algorithm import (RunConfig, TrainStats, checkpoint_lock, episode_seed, evaluate, save_run,
+                             start_or_resume)
 from uarrl.policies.diffusion import DiffusionPolicy
 from uarrl.policies.ensemble import Ensemble
-from uarrl.utils import check_obs, progress_bar, resolve_device, seed_everything
+from uarrl.utils import check_number, check_obs, check_sizes, progress_bar, resolve_device, seed_everything
 
 
 @dataclass
@@ -63,12 +64,15 @@ class DPPOConfig:
     device: str = "auto"
 
     def __post_init__(self):
-        self.critic_hidden_sizes = tuple(self.critic_hidden_sizes)
+        check_sizes(self, "critic_hidden_sizes")
         for name in ("ft_denoising_steps", "n_steps", "update_epochs", "minibatch_size"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"DPPOConfig.{name} must be >= 1, got {getattr(self, name)}")
-        if not self.clip_coef > 0:
-            raise ValueError(f"DPPOConfig.clip_coef must be > 0, got {self.clip_coef}")
+            check_number(self, name, "[1, inf)", integer=True)
+        check_number(self, "critic_warmup_updates", "[0, inf)", integer=True)
+        for name in ("clip_coef", "actor_lr", "critic_lr", "max_grad_norm", "min_sampling_std", "min_logprob_std"):
+            check_number(self, name, "(0, inf)")
+        for name in ("gamma", "gae_lambda", "gamma_denoising"):
+            check_number(self, name, "(0, 1]")
+        resolve_device(self.device)
 
 
 class DPPO:
@@ -206,53 +210,55 @@ def run(env, eval_env, base: DiffusionPolicy | Ensemble, dppo: DPPOConfig | None
     cfg = cfg or RunConfig()
     seed_everything(cfg.seed)
     agent = DPPO(base, dppo)
-    ckpt, fingerprint, (step, episode, records, stats, wall_before) = start_or_resume(cfg, agent, None, None, resume)
-    started = time.perf_counter()
-    next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
+    with checkpoint_lock(cfg.checkpoint_path):  # one run per checkpoint at a time
+        ckpt, fingerprint, (step, episode, records, stats, wall_before) = start_or_resume(cfg, agent, None, None, resume,
+                                                                                           base)
+        started = time.perf_counter()
+        next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
 
-    def record(at_step: int) -> None:
-        result = evaluate(eval_env, agent, episodes=cfg.eval_episodes, seed=cfg.seed)
-        records.append({"step": at_step, **result, "base_action_fraction": 0.0, "tau": float("nan"),
-                        "episodes": episode, **stats.summary(),
-                        "wall_s": wall_before + time.perf_counter() - started})
-        bar.set_postfix(success=result["success_rate"], refresh=False)
+        def record(at_step: int) -> None:
+            result = evaluate(eval_env, agent, episodes=cfg.eval_episodes, seed=cfg.seed)
+            records.append({"step": at_step, **result, "base_action_fraction": 0.0, "tau": float("nan"),
+                            "episodes": episode, **stats.summary(),
+                            "wall_s": wall_before + time.perf_counter() - started})
+            bar.set_postfix(success=result["success_rate"], refresh=False)
 
-    bar = progress_bar(total=cfg.total_steps, initial=step, desc=cfg.progress_desc, disable=not cfg.progress,
-                       mininterval=cfg.progress_mininterval, position=cfg.progress_position)
+        bar = progress_bar(total=cfg.total_steps, initial=step, desc=cfg.progress_desc, disable=not cfg.progress,
+                           mininterval=cfg.progress_mininterval, position=cfg.progress_position)
 
-    def as_tensor(x) -> torch.Tensor:
-        return torch.as_tensor(np.asarray(x, np.float32), device=agent.device)
-    while step < cfg.total_steps:
-        rollout = {k: [] for k in ("obs", "chain", "reward", "next_obs", "terminated", "done")}
-        s, _ = env.reset(seed=episode_seed(cfg.seed, 0, episode))
-        done = False
-        while not (done and len(rollout["obs"]) >= agent.cfg.n_steps) and step < cfg.total_steps:
-            if step % cfg.eval_every == 0:
-                record(step)
-                stats = TrainStats()
-            chain = agent.sample_chain(as_tensor(s[None]))[0]  # a_{K'} ... a_0 of this env step
-            s_next, r, terminated, truncated, _ = env.step(chain[-1].clamp(-1, 1).cpu().numpy())
-            done = terminated or truncated
-            for key, value in (("obs", s), ("chain", chain.cpu().numpy()), ("reward", r), ("next_obs", s_next),
-                               ("terminated", float(terminated)), ("done", float(done))):
-                rollout[key].append(value)
-            step += 1
-            stats.steps += 1
-            bar.update()
-            if done:
-                episode += 1
-                if step < cfg.total_steps and len(rollout["obs"]) < agent.cfg.n_steps:
-                    s, _ = env.reset(seed=episode_seed(cfg.seed, 0, episode))
-            else:
-                s = s_next
-        if not done:  # the budget ran out mid-episode: the run ends here, without a final update
-            break
-        stats.add_losses(agent.update({k: as_tensor(np.stack(v)) for k, v in rollout.items()}))
-        if ckpt is not None and step >= next_checkpoint:
-            save_run(ckpt, fingerprint, step, episode, records, stats, agent, None,
-                     wall_before + time.perf_counter() - started)
-            next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
-    if not records or records[-1]["step"] != step:
-        record(step)
-    bar.close()
-    return records, agent
+        def as_tensor(x) -> torch.Tensor:
+            return torch.as_tensor(np.asarray(x, np.float32), device=agent.device)
+        while step < cfg.total_steps:
+            rollout = {k: [] for k in ("obs", "chain", "reward", "next_obs", "terminated", "done")}
+            s, _ = env.reset(seed=episode_seed(cfg.seed, 0, episode))
+            done = False
+            while not (done and len(rollout["obs"]) >= agent.cfg.n_steps) and step < cfg.total_steps:
+                if step % cfg.eval_every == 0:
+                    record(step)
+                    stats = TrainStats()
+                chain = agent.sample_chain(as_tensor(s[None]))[0]  # a_{K'} ... a_0 of this env step
+                s_next, r, terminated, truncated, _ = env.step(chain[-1].clamp(-1, 1).cpu().numpy())
+                done = terminated or truncated
+                for key, value in (("obs", s), ("chain", chain.cpu().numpy()), ("reward", r), ("next_obs", s_next),
+                                   ("terminated", float(terminated)), ("done", float(done))):
+                    rollout[key].append(value)
+                step += 1
+                stats.steps += 1
+                bar.update()
+                if done:
+                    episode += 1
+                    if step < cfg.total_steps and len(rollout["obs"]) < agent.cfg.n_steps:
+                        s, _ = env.reset(seed=episode_seed(cfg.seed, 0, episode))
+                else:
+                    s = s_next
+            if not done:  # the budget ran out mid-episode: the run ends here, without a final update
+                break
+            stats.add_losses(agent.update({k: as_tensor(np.stack(v)) for k, v in rollout.items()}))
+            if ckpt is not None and step >= next_checkpoint:
+                save_run(ckpt, fingerprint, step, episode, records, stats, agent, None,
+                         wall_before + time.perf_counter() - started)
+                next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
+        if not records or records[-1]["step"] != step:
+            record(step)
+        bar.close()
+        return records, agent

@@ -36,7 +36,7 @@ import torch
 from torch import nn
 
 from uarrl.agent import check_finite, mlp, q_values
-from uarrl.utils import check_obs, resolve_device
+from uarrl.utils import check_loop_settings, check_number, check_obs_actions, resolve_device
 
 
 @dataclass
@@ -70,19 +70,11 @@ class IBRLConfig:
     device: str = "auto"
 
     def __post_init__(self):
-        self.hidden_sizes = tuple(self.hidden_sizes)
-        if not 1 <= self.critic_subset <= self.num_critics:
-            raise ValueError(f"IBRLConfig: need 1 <= critic_subset <= num_critics, got "
-                             f"{self.critic_subset} and {self.num_critics}")
-        if not self.beta > 0:
-            raise ValueError(f"IBRLConfig.beta must be > 0 (math.inf for the argmax), got {self.beta}")
-        if not 0.0 <= self.actor_dropout < 1.0:
-            raise ValueError(f"IBRLConfig.actor_dropout must be in [0, 1), got {self.actor_dropout}")
-        if not 0.0 <= self.demo_ratio < 1.0:
-            raise ValueError(f"{type(self).__name__}.demo_ratio must be in [0, 1), got {self.demo_ratio}")
-        for name in ("utd_ratio", "actor_every", "batch_size", "buffer_size", "n_step"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"IBRLConfig.{name} must be >= 1, got {getattr(self, name)}")
+        check_loop_settings(self)
+        check_number(self, "lr", "(0, inf)")
+        check_number(self, "beta", "(0, inf]")  # math.inf: the argmax
+        for name in ("explore_std", "target_noise_std", "target_noise_clip"):
+            check_number(self, name, "[0, inf)")
 
 
 class Actor(nn.Module):
@@ -152,8 +144,8 @@ class IBRL:
     @torch.no_grad()
     def act(self, obs: np.ndarray, a_b: np.ndarray, deterministic: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """The chosen actions for a batch and, per row, whether the base policy's a_b was chosen."""
-        obs = torch.as_tensor(check_obs(obs, self.obs_dim, "IBRL.act"), device=self.device)
-        a_b = torch.as_tensor(np.asarray(a_b, np.float32), device=self.device)
+        obs, a_b = check_obs_actions(obs, a_b, self.obs_dim, self.act_dim, "IBRL.act")
+        obs, a_b = torch.as_tensor(obs, device=self.device), torch.as_tensor(a_b, device=self.device)
         self.actor.eval()  # dropout regularises the actor's training step only
         a_rl = self.rl_proposal(self.actor, obs, a_b)
         if not deterministic:

@@ -24,7 +24,8 @@ import numpy as np
 
 from uarrl.datasets.kitchen import STATE_DIM, Episode, check_goal, transitions
 from uarrl.envs.kitchen import ACT_DIM, OBS_DIM, QPOS_DIM, TASK_ELEMENTS, TASKS, completed
-from uarrl.io import atomic_path, require_hdf5
+from uarrl.io import atomic_path, read_hdf5
+from uarrl.utils import require_finite
 
 REQUIRED = ("observations", "actions", "rewards", "terminals")
 
@@ -66,13 +67,14 @@ def load_d4rl(path: str | Path, task: str) -> dict[str, np.ndarray]:
     """
     if task not in TASKS:
         raise ValueError(f"unknown kitchen task {task!r}; available: {sorted(TASKS)}")
-    path = require_hdf5(path, "D4RL dataset")
-    with h5py.File(path, "r") as f:
+    path = Path(path)
+    with read_hdf5(path, "D4RL dataset") as f:
         missing = [k for k in REQUIRED if not isinstance(f.get(k), h5py.Dataset)]
         if missing:
             raise ValueError(f"{path} is not a D4RL dataset: it lacks {missing}{_layout_hint(f)}")
         raw = {k: f[k][()] for k in (*REQUIRED, "timeouts", "next_observations", "infos/qpos", "infos/qvel")
                if isinstance(f.get(k), h5py.Dataset)}
+    require_finite(raw, str(path))
     obs, n = raw["observations"], len(raw["observations"])
     if obs.ndim != 2 or obs.shape[1] != OBS_DIM:
         hint = {59: " (FrankaKitchen-v1's raw observation, as in Minari's datasets)",

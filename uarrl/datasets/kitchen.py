@@ -20,6 +20,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from uarrl.io import read_hdf5
 from uarrl.envs.kitchen import (ACT_DIM, ELEMENT_GOALS, ELEMENT_INDICES, OBS_DIM, TASK_ELEMENTS, TASKS, completed,
                                 goal_vector)
 
@@ -99,7 +100,7 @@ def load_kitchen(path: str | Path, task: str) -> dict[str, np.ndarray]:
 
 
 def _has_episode_groups(path: Path) -> bool:
-    with h5py.File(path, "r") as f:
+    with read_hdf5(path, "kitchen dataset") as f:
         return any(k.startswith("episode_") for k in f)
 
 

@@ -29,7 +29,8 @@ import numpy as np
 from uarrl.datasets.kitchen import Episode, check_goal, transitions
 from uarrl.envs.kitchen import (ACT_DIM, ELEMENT_GOALS, ELEMENT_INDICES, HORIZON, OBS_DIM, QPOS_DIM, ROBOT_DIM,
                                 TASK_ELEMENTS, TASKS, completed, flat_obs)
-from uarrl.io import atomic_path, require_hdf5
+from uarrl.io import atomic_path, read_hdf5
+from uarrl.utils import require_finite
 
 MAIN_FILE = Path("data") / "main_data.hdf5"
 METADATA_FILE = Path("data") / "metadata.json"
@@ -92,8 +93,7 @@ def load_minari(path: str | Path, task: str) -> dict[str, np.ndarray]:
         raise ValueError(f"unknown kitchen task {task!r}; available: {sorted(TASKS)}")
     path = Path(path)
     file = path / MAIN_FILE if path.is_dir() else path
-    file = require_hdf5(file, "Minari dataset")
-    with h5py.File(file, "r") as f:
+    with read_hdf5(file, "Minari dataset") as f:
         names = sorted((k for k in f if EPISODE.fullmatch(k)), key=lambda k: int(k[len("episode_"):]))
         if not names:
             d4rl = "observations" in f
@@ -135,7 +135,9 @@ def _read_episode(file: Path, group: h5py.Group, name: str) -> tuple[np.ndarray,
         obs = flat_obs(raw[()], goal)
     else:
         raise ValueError(f"{file}: {name} has no observations")
-    return obs.astype(np.float32), actions[()].astype(np.float32)
+    actions = actions[()]
+    require_finite({"observations": obs, "actions": actions}, f"{file}: {name}")
+    return obs.astype(np.float32), actions.astype(np.float32)
 
 
 def _observation_space(elements) -> gym.spaces.Dict:

@@ -19,7 +19,8 @@ import h5py
 import numpy as np
 
 from uarrl.envs.manipulation import ACT_DIM, TASKS, env_args, obs_dim, obs_layout, split_obs
-from uarrl.io import atomic_path, require_hdf5
+from uarrl.io import atomic_path, read_hdf5
+from uarrl.utils import require_finite
 
 DEMO_NAME = re.compile(r"demo_(\d+)")
 STEP_FIELDS = ("actions", "rewards", "dones", "states")
@@ -85,8 +86,8 @@ def load_robomimic(path: str | Path, task: str, filter_key: str | None = None) -
     ``filter_key`` only those listed in ``mask/<filter_key>``.
     """
     _check_task(task)
-    path = require_hdf5(path, "robomimic dataset")
-    with h5py.File(path, "r") as f:
+    path = Path(path)
+    with read_hdf5(path, "robomimic dataset") as f:
         data = f.get("data")
         if not isinstance(data, h5py.Group):
             raise ValueError(f"{path} has no 'data' group: not a robomimic dataset")
@@ -136,6 +137,7 @@ def _validated(task: str, demos: Mapping[str, np.ndarray]) -> dict[str, np.ndarr
             want = str(shape).replace("None", "S")
             raise ValueError(f"write_robomimic: {key} has shape {a.shape}, expected {want} for {task}")
         arrays[key] = a.astype(DTYPES[key], copy=False)
+    require_finite(arrays, "write_robomimic")
     if not np.isin(arrays["dones"], (0, 1)).all():
         raise ValueError("write_robomimic: dones must be 0 or 1")
     arrays["dones"] = arrays["dones"].astype(np.int64)  # robomimic stores integer dones
@@ -190,6 +192,7 @@ def _read_demo(path: Path, task: str, group: h5py.Group, name: str) -> dict[str,
                 hint = "expected (T" + "".join(f", {n}" for n in step) + ")"
             raise ValueError(f"{path}: {name}/{key} has shape {ds.shape}; {hint}")
         raw[key] = ds[()]
+    require_finite(raw, f"{path}: {name}")
     lengths = {key: len(a) for key, a in raw.items()}
     if "num_samples" in group.attrs:
         lengths["num_samples"] = int(group.attrs["num_samples"])

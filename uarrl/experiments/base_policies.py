@@ -153,6 +153,19 @@ def load_training_data(spec: BasePolicySpec, data_dir: str | Path = "data") -> d
     return select_demos(load_dataset(spec, data_dir, spec.filter_key), spec.num_demos, spec.seed)
 
 
+def base_training_data(policy: BasePolicy, data_dir: str | Path = "data") -> dict[str, np.ndarray]:
+    """The demonstrations a trained base policy learned from (its spec in ``policy.metadata``),
+    after checking that the dataset file is the one it was trained on (its SHA-256): a
+    different file swapped in would give its uncertainty metric other states than pi_b saw."""
+    spec = BasePolicySpec(**policy.metadata["spec"])
+    path, want = spec.dataset_path(data_dir), policy.metadata.get("dataset_sha256")
+    if want is not None and path.is_file() and file_sha256(path) != want:
+        raise ValueError(f"{path} is not the dataset this {spec.task} {spec.kind} base policy was trained on "
+                         f"(SHA-256 {file_sha256(path)[:12]}, trained on {want[:12]}): restore that file, or "
+                         "retrain the base policy on this one (notebook 02, `dvc repro`)")
+    return load_training_data(spec, data_dir)
+
+
 def held_out_demos(spec: BasePolicySpec, data_dir: str | Path = "data") -> list[np.ndarray]:
     """The states of each demonstration of the spec's file that the policy did not train on."""
     seen = set(load_training_data(spec, data_dir)["demo_names"])

@@ -22,6 +22,9 @@ from __future__ import annotations
 import hashlib
 import json
 import multiprocessing as mp
+import os
+import sys
+import time
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
@@ -37,14 +40,14 @@ from uarrl.baselines.ibrl import IBRL, IBRLConfig
 from uarrl.envs import make
 from uarrl.envs.kitchen import TASKS as KITCHEN_TASKS
 from uarrl.envs.kitchen import normalized_score
-from uarrl.experiments.base_policies import BasePolicySpec, file_sha256, load_training_data
+from uarrl.experiments.base_policies import BasePolicySpec, base_training_data, file_sha256
 from uarrl.experiments.calibration import make_metric
 from uarrl.experiments.layout import Layout
 from uarrl.io import atomic_path, load_checkpoint
 from uarrl.policies import load_policy
 from uarrl.gating import UncertaintyGate
 from uarrl.schedules import Constant, ExponentialDecay
-from uarrl.utils import from_params
+from uarrl.utils import check_number, from_params
 
 METHODS = ("ours", "rpl", "policy-decorator", "ibrl", "ibrl-rpl", "dppo")
 LEARNING_CODE = ("algorithm", "agent", "buffer", "gating", "schedules", "uncertainty",  # uarrl modules
@@ -106,6 +109,15 @@ class RunSpec:
         if not self.condition.replace("-", "").replace(".", "").isalnum():
             raise ValueError(f"run spec: condition must be a short name like 'tau-constant' or 'alpha-0.05', "
                              f"got {self.condition!r}")
+        for name in ("total_steps", "eval_every", "eval_episodes", "checkpoint_every"):
+            check_number(self, name, "[1, inf)", integer=True)
+        check_number(self, "seed", "[0, inf)", integer=True)
+        for name in ("decay_rate", "H", "alpha"):
+            check_number(self, name, "(0, inf)")
+        if self.U is not None:
+            check_number(self, "U", "[0, inf)")
+        if self.horizon is not None:
+            check_number(self, "horizon", "[1, inf)", integer=True)
         for name, config in (("sac", SACConfig), ("ibrl", IBRLConfig), ("dppo", DPPOConfig)):
             unknown = sorted(set(getattr(self, name)) - {f.name for f in fields(config)})
             if unknown:
@@ -159,6 +171,9 @@ def cell_specs(base: str, method: str, condition: str, settings: dict,
         raise ValueError(f"unknown condition {condition!r}; the params define {sorted(conditions)}")
     overrides = dict(conditions[condition] or {})
     seeds = overrides.pop("seeds", settings["seeds"])
+    if not isinstance(seeds, (list, tuple)) or not seeds or len(set(seeds)) != len(seeds):
+        raise ValueError(f"run settings: seeds of {base} {method} {condition} must be a non-empty list of "
+                         f"distinct integers, got {seeds!r}")
     if only_seeds is not None:
         if not only_seeds or set(only_seeds) - set(seeds):
             raise ValueError(f"only_seeds {only_seeds} must be some of the cell's seeds {seeds}")
@@ -202,17 +217,24 @@ def calibrated_threshold(calibration_path, metric: str) -> float:
     if not path.is_file():
         raise FileNotFoundError(f"no calibration file {path}; run notebook 03 (`dvc repro calibration_robosuite` or "
                                 "`calibration_kitchen`) or set U in the spec")
-    table = json.loads(path.read_text())["U"]
-    if metric not in table:
+    redo = "rerun notebook 03 (`dvc repro calibration_robosuite`) or set U in the spec"
+    try:
+        table = json.loads(path.read_text())["U"]
+    except (ValueError, KeyError, TypeError) as err:  # truncated, not JSON, no "U" mapping
+        raise ValueError(f"{path} is not a calibration file ({type(err).__name__}: {err}); {redo}") from None
+    if not isinstance(table, dict) or metric not in table:
         raise ValueError(f"{path} has no U for metric {metric!r}; calibrated: {table}")
-    return float(table[metric])
+    U = table[metric]
+    if isinstance(U, bool) or not isinstance(U, (int, float)) or not 0 <= U < float("inf"):
+        raise ValueError(f"{path}: U of {metric!r} must be a number >= 0, got {U!r}; {redo}")
+    return float(U)
 
 
 def method_parts(spec: RunSpec, base, base_spec: BasePolicySpec, layout: Layout, device: str):
     """The agent factory and the switch of ``spec``'s method (see :func:`uarrl.algorithm.learn`)."""
     sac = SACConfig(**{**spec.sac, "device": device})
     if spec.method == "ours":
-        metric = make_metric(spec.metric, base, load_training_data(base_spec, layout.data)["obs"], device=device)
+        metric = make_metric(spec.metric, base, base_training_data(base, layout.data)["obs"], device=device)
         U = spec.U if spec.U is not None else calibrated_threshold(layout.calibration(spec.base), spec.metric)
         schedule = (ExponentialDecay(U, spec.decay_rate, spec.minimum * U) if spec.schedule == "exponential"
                     else Constant(U))
@@ -246,6 +268,11 @@ def run_experiment(spec: RunSpec, layout: Layout, device: str = "auto", progress
     over, as ``dvc repro`` expects after a change.
     """
     base_path = layout.base_policies / f"{spec.base}.pt"
+    if not base_path.is_file():
+        trained = sorted(p.stem for p in layout.base_policies.glob("*.pt"))
+        raise FileNotFoundError(f"run {spec.run_id}: no base policy {spec.base!r} ({base_path} is missing); "
+                                f"trained here: {trained or 'none'}. Names come from params/02_base_policies.yaml; "
+                                "train it with notebook 02 (`dvc repro base_policies`)")
     base = load_policy(base_path)
     base_spec = BasePolicySpec(**base.metadata["spec"])
     task = base_spec.task
@@ -263,22 +290,31 @@ def run_experiment(spec: RunSpec, layout: Layout, device: str = "auto", progress
         make_agent, switch = method_parts(spec, base, base_spec, layout, device)
         # replayed beside the online data only when asked for (an addition to the paper's method)
         with_demos = max(spec.sac.get("demo_ratio", 0.0), spec.ibrl.get("demo_ratio", 0.0)) > 0
-        demos = load_training_data(base_spec, layout.data) if with_demos else None
+        demos = base_training_data(base, layout.data) if with_demos else None
 
         def train(resume: bool):
             return learn(make(task, spec.horizon), make(task, spec.horizon), base, make_agent, switch, cfg, resume,
                          demos)
     try:
-        records, _ = train(resume=True)
-    except CheckpointMismatch as err:
-        print(f"{err}: starting {spec.run_id} over")
-        records, _ = train(resume=False)
+        records, agent = train(resume=True)
+    except CheckpointMismatch as err:  # settings, code or base changed: start over, keeping the old one
+        checkpoint = Path(cfg.checkpoint_path)
+        kept = checkpoint.with_name(f"{checkpoint.stem}.replaced-{time.strftime('%Y%m%d-%H%M%S')}{checkpoint.suffix}")
+        os.replace(checkpoint, kept)
+        message = f"{spec.run_id}: {err}; starting over from step 0, the old checkpoint kept as {kept.name}"
+        print(message, flush=True)
+        if sys.__stderr__ is not None and sys.stdout is not sys.__stdout__:  # in a notebook: the console too
+            print(message, file=sys.__stderr__, flush=True)
+        records, agent = train(resume=False)
     frame = records_frame(spec, base_spec, records)
     folder = layout.runs / spec.cell
     with atomic_path(folder / f"{spec.run_id}.csv") as tmp:
         frame.to_csv(tmp, index=False)
     with atomic_path(folder / f"{spec.run_id}.json") as tmp:
-        Path(tmp).write_text(json.dumps({**asdict(spec), "provenance": cfg.provenance}, indent=2) + "\n")
+        # the learner's settings as resolved (defaults included), so a record says what it ran with
+        learner = {k: v for k, v in asdict(agent.cfg).items() if k != "device"}
+        Path(tmp).write_text(json.dumps({**asdict(spec), "learner": learner, "provenance": cfg.provenance},
+                                        indent=2) + "\n")
     return frame
 
 

@@ -10,6 +10,7 @@ It trains by minimising ``loss(obs, actions)`` (see :mod:`uarrl.policies.bc`): o
 
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +19,17 @@ from torch import nn
 
 from uarrl.io import atomic_torch_save, load_checkpoint
 from uarrl.utils import check_obs
+
+
+def weights_digest(module: nn.Module) -> str:
+    """A short SHA-256 of a module's parameters and buffers (names, dtypes, values): equal for
+    equal weights, whatever file they came from."""
+    digest = hashlib.sha256()
+    for name, tensor in module.state_dict().items():
+        tensor = tensor.detach().cpu().reshape(-1).contiguous()
+        digest.update(f"{name}:{tensor.dtype}:".encode())
+        digest.update(tensor.view(torch.uint8).numpy().tobytes())
+    return digest.hexdigest()[:16]
 
 
 class BasePolicy(nn.Module):

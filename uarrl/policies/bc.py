@@ -27,7 +27,7 @@ from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 
 from uarrl.policies.base import BasePolicy
 from uarrl.policies.ensemble import Ensemble
-from uarrl.utils import progress_bar
+from uarrl.utils import progress_bar, require_finite
 
 
 def sequence_starts(episode: np.ndarray, seq_len: int) -> np.ndarray:
@@ -104,6 +104,7 @@ def train_bc(policy: BasePolicy, obs: np.ndarray, actions: np.ndarray, episode: 
             f"train_bc: data dims (obs {obs.shape[1]}, act {actions.shape[1]}) do not match the "
             f"policy's ({policy.obs_dim}, {policy.act_dim})"
         )
+    require_finite({"obs": obs, "actions": actions}, "train_bc")
     if episode is not None and np.shape(episode) != (len(obs),):
         raise ValueError(f"train_bc: episode must have shape ({len(obs)},), got {np.shape(episode)}")
     if callback_every < 1:
