@@ -78,3 +78,7 @@ h5-additions:
   settings:
     slow-actor: {sac: {actor_lr: 1.0e-5, actor_every: 4}}
     target-clip: {sac: {target_clip: [0.0, 1.0]}}
+    # with the noise fixed at 0.1 and no entropy term in the target (h1, h4): neither alone holds Lift, and
+    # with the noise fixed the deterministic residual still reaches |a_r| ~ 0.4 per dimension by 6e3 steps
+    slow-actor-std0.1-fixed-noent: {sac: {actor_lr: 1.0e-5, actor_every: 4, backup_entropy: false,
+                                          init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
