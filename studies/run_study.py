@@ -8,7 +8,8 @@ The runs use the paper profile's demonstrations, base policy and calibration und
 settings (decay rate, the baselines'), two side by side on one thread each. They checkpoint into
 ``runs/paper/studies/<grid>/`` and resume from there (a longer ``--steps`` continues them); each
 writes ``results/paper/studies/<grid>/records/<cell>/<run_id>.csv``, its settings as ``.json`` and the
-critic against the return as ``critic_<run_id>.csv``. Then `python studies/summarize.py <grid>`.
+critic against the return as ``critic_<run_id>.csv`` (``--critic-only`` rewrites those from the checkpoints
+of a study stopped early). Then `python studies/summarize.py <grid>`.
 
 A long study runs from a worktree pinned to a commit, ``PYTHONPATH=<worktree> python
 <worktree>/studies/run_study.py ... --root <checkout>``, so edits to the checkout do not reach
@@ -40,6 +41,8 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--root", type=Path, default=HERE.parent)
+    parser.add_argument("--critic-only", action="store_true",
+                        help="only (re)write the critic files from the runs' checkpoints (a study stopped early)")
     args = parser.parse_args()
     grid = load_grid(HERE / "grids.yaml", args.grid)
     code = HERE.parent
@@ -47,7 +50,8 @@ def main() -> None:
     specs = study_specs(grid, params, args.seeds, args.steps, args.only)
     layout = Layout("paper", args.root, study=args.grid)
     print(f"{len(specs)} runs of {args.grid}:", " ".join(s.run_id for s in specs), flush=True)
-    run_experiments(specs, layout, workers=args.workers, device=args.device)
+    if not args.critic_only:
+        run_experiments(specs, layout, workers=args.workers, device=args.device)
     for spec in specs:
         if spec.method in ("ours", "rpl", "policy-decorator"):  # the ResidualSAC learners
             with atomic_path(layout.runs / spec.cell / f"critic_{spec.run_id}.csv") as tmp:

@@ -75,6 +75,11 @@ def critic_vs_return(checkpoint: str | Path, window: int = 10_000) -> pd.DataFra
     on timed-out ones it is 0, a lower bound. ``learner`` rows are the transitions where the residual
     was executed (a_c != a_b). A critic nearly constant, alike on both kinds of episode and above
     the returns, gives the actor an action gradient that is noise.
+
+    Where the checkpoint's actor has gone, on each window's states: ``mean_a_r``, its deterministic
+    residual's mean |a_r| per dimension (exploration noise excluded: what an evaluation executes), and
+    the critic at the base action and at the one that residual makes, ``Q_base`` and ``Q_mean``: an
+    actor far from 0 on a critic that scores both alike follows the critic's errors.
     """
     state = load_checkpoint(checkpoint, expected_kind="ResidualRun")
     if state["fingerprint"]["agent"] != "ResidualSAC":
@@ -87,9 +92,13 @@ def critic_vs_return(checkpoint: str | Path, window: int = 10_000) -> pd.DataFra
         raise ValueError(f"{checkpoint}: its replay buffer wrapped; the returns need the rows in collection order")
     G, succeeded = returns_to_go(data, agent.cfg.gamma, agent.cfg.success_terminal)
     learner = np.abs(data["a_c"] - data["a_b"]).max(axis=-1) > 0
+    obs, a_b = torch.as_tensor(data["obs"]), torch.as_tensor(data["a_b"])
+    a_r = torch.as_tensor(agent.residual(data["obs"], deterministic=True))
     with torch.no_grad():
-        q = q_values(agent.critics, torch.as_tensor(data["obs"]),
-                     torch.as_tensor(data["a_c"])).min(dim=0).values.numpy()
+        q, q_base, q_mean = (q_values(agent.critics, obs, action).min(dim=0).values.numpy() for action in
+                             (torch.as_tensor(data["a_c"]), agent.critic_action(torch.zeros_like(a_r), a_b),
+                              agent.critic_action(a_r, a_b)))
+    a_r = a_r.abs().mean(dim=-1).numpy()
 
     def mean(values, where):
         return float(values[where].mean()) if where.any() else np.nan
@@ -100,7 +109,8 @@ def critic_vs_return(checkpoint: str | Path, window: int = 10_000) -> pd.DataFra
         rows.append({"step_from": lo, "step_to": min(lo + window, len(G)), "success_share": float(ok.mean()),
                      "Q_success": mean(q[s], ok), "G_success": mean(G[s], ok), "Q_timeout": mean(q[s], out),
                      "learner_share": float(acted.mean()), "Q_learner": mean(q[s], acted),
-                     "G_learner": mean(G[s], acted)})
+                     "G_learner": mean(G[s], acted), "mean_a_r": float(a_r[s].mean()),
+                     "Q_base": float(q_base[s].mean()), "Q_mean": float(q_mean[s].mean())})
     return pd.DataFrame(rows)
 
 
@@ -155,7 +165,8 @@ def summarize_study(runs_dir: str | Path) -> pd.DataFrame:
             row[f"abs_a_r_{k}"] = _mean([_at(r, "abs_a_r", step) for r in runs])
         critics = [pd.read_csv(p).iloc[-1] for p in sorted(cell_dir.glob("critic_*.csv"))]
         row["critic_window_to"] = _mean([c["step_to"] for c in critics])  # the last checkpoint's step
-        for column in ("Q_success", "G_success", "Q_timeout", "Q_learner", "G_learner"):
-            row[f"last_{column}"] = _mean([c[column] for c in critics])
+        for column in ("Q_success", "G_success", "Q_timeout", "Q_learner", "G_learner", "mean_a_r", "Q_base",
+                       "Q_mean"):
+            row[f"last_{column}"] = _mean([c.get(column, np.nan) for c in critics])  # earlier files lack the last three
         rows.append(row)
     return pd.DataFrame(rows)
