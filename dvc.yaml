@@ -454,7 +454,7 @@ stages:
           cache: false
 
   study_summaries:  # a learner study's table and figure, redrawn from its records in git (studies/run_study.py)
-    foreach: [h1-noise]  # the grids whose records are in git
+    foreach: [h1-noise, h4-recipe]  # the grids whose records are in git (and study_table's deps below)
     do:
       cmd: python studies/summarize.py ${item}
       deps:
@@ -470,3 +470,13 @@ stages:
             cache: false
         - figures/paper/studies/${item}.pdf:
             cache: false
+
+  study_table:  # the probe table of every study above, from their summaries
+    cmd: python studies/probe_table.py
+    deps:
+      - studies/probe_table.py
+      - results/paper/studies/h1-noise/summary.csv
+      - results/paper/studies/h4-recipe/summary.csv
+    outs:
+      - docs/study_results.md:
+          cache: false
