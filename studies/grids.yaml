@@ -82,3 +82,19 @@ h5-additions:
     # with the noise fixed the deterministic residual still reaches |a_r| ~ 0.4 per dimension by 6e3 steps
     slow-actor-std0.1-fixed-noent: {sac: {actor_lr: 1.0e-5, actor_every: 4, backup_entropy: false,
                                           init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
+h6-ours:
+  about: >-
+    The paper's method (ours, distance to data, the residual unbounded) with what slowed the residual's
+    drift most in the RPL screens: the noise fixed at 0.1, no entropy term in the target, a 40x slower actor
+    (h5). RPL collapses Lift with it too (0.1 / 0.05 at 1e4), but there the residual acts at every step;
+    ours gates it to the states far from the demonstrations.
+  base: lift-gmm
+  methods: [ours-distance]
+  seeds: [0, 1]
+  total_steps: 30000
+  eval_every: 5000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    slow-actor-std0.1-fixed-noent: {sac: {actor_lr: 1.0e-5, actor_every: 4, backup_entropy: false,
+                                          init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
