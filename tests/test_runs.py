@@ -403,3 +403,19 @@ def test_summarize_writes_a_studys_table_and_figure(tmp_path):
     failed = sh(sys.executable, str(ROOT / "studies/summarize.py"), "other", "--root", str(tmp_path), cwd=tmp_path,
                 check=False)
     assert failed.returncode != 0 and "no study records" in failed.stderr
+
+
+def test_a_fixed_residual_moves_only_its_dimensions(monkeypatch):
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("sensitivity", ROOT / "studies" / "residual_sensitivity.py")
+    module = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, "sensitivity", module)  # dataclasses look their module up there
+    spec.loader.exec_module(module)
+    a_b = np.full((2, 7), 0.95, np.float32)
+    a, from_base = module.FixedResidual("bias", "rotation", 0.1).act(None, a_b)
+    np.testing.assert_allclose(a[:, [0, 1, 2, 6]], 0.95)
+    np.testing.assert_allclose(a[:, 3:6], 1.0)  # 1.05 clipped to the action box
+    assert not from_base.any()
+    noisy = [module.FixedResidual("noise", "all", 0.1, seed=3).act(None, np.zeros((1, 7)))[0] for _ in range(2)]
+    np.testing.assert_array_equal(noisy[0], noisy[1])  # seeded: the same draws for the same seed
+    assert 0 < np.abs(noisy[0]).mean() < 0.5
