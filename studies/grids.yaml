@@ -82,6 +82,10 @@ h5-additions:
     # with the noise fixed the deterministic residual still reaches |a_r| ~ 0.4 per dimension by 6e3 steps
     slow-actor-std0.1-fixed-noent: {sac: {actor_lr: 1.0e-5, actor_every: 4, backup_entropy: false,
                                           init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
+    # the residual pulled to 0 (an addition): a constant a_r of 0.03 per dimension halves the base's success
+    # (studies/residual_sensitivity.py), and the learned one drifts to 0.05-0.3
+    l2-std0.1-fixed-noent: {sac: {residual_l2: 1.0, backup_entropy: false,
+                                  init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
 h6-ours:
   about: >-
     The paper's method (ours, distance to data, the residual unbounded) with what slowed the residual's

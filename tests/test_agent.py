@@ -288,3 +288,11 @@ def test_n_step_batches_discount_the_bootstrap_by_gamma_to_the_n():
     with torch.no_grad():
         loss = agent.critic_loss(batch)
     torch.testing.assert_close(loss, 2 * (0.5 ** n).pow(2).mean())
+
+
+def test_residual_l2_adds_its_weight_times_the_residuals_squared_norm_to_eq11():
+    agent = make_agent(residual_l2=0.5)
+    constant_critics(agent.critics, [1.0, 2.0])
+    agent.actor = FixedActor()  # a_r = 0.7 in both dimensions
+    loss, *_ = agent.actor_loss(make_batch())
+    torch.testing.assert_close(loss, (agent.alpha * -1.3 - 1.0 + 0.5 * 2 * 0.7 ** 2).detach())

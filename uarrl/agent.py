@@ -87,6 +87,9 @@ class SACConfig:
     timeout_terminal: bool = False
     success_terminal: bool = True
     demo_ratio: float = 0.0  # share of each batch from the demonstrations (an addition: RLPD samples 0.5)
+    # an addition, not the paper's: the actor's loss adds this times E ||a_r||^2, pulling the residual to 0
+    # where the critic cannot rank actions (a constant a_r of 0.03 per dimension halves Lift-GMM's success)
+    residual_l2: float = 0.0
     buffer_size: int = 1_000_000
     device: str = "auto"
 
@@ -103,6 +106,7 @@ class SACConfig:
         for name in ("actor_lr", "critic_lr", "temperature_lr", "init_temperature"):
             check_number(self, name, "(0, inf)")
         check_number(self, "lr_warmup", "[0, inf)", integer=True)
+        check_number(self, "residual_l2", "[0, inf)")
         for name in ("target_entropy", "init_log_std"):
             if getattr(self, name) is not None:
                 check_number(self, name, "(-inf, inf)")
@@ -261,7 +265,10 @@ class ResidualSAC:
         reduce = self.cfg.actor_q or ("min" if self.cfg.critic_subset is None else "mean")
         q = q.min(dim=0).values if reduce == "min" else q.mean(dim=0)
         # Eq. 11 (as a loss to minimise): alpha log pi_r(a_r | s) - Q(s, a_r + a_b)
-        return (self.alpha.detach() * log_prob - q).mean(), log_prob.detach(), a_r.detach()
+        loss = (self.alpha.detach() * log_prob - q).mean()
+        if self.cfg.residual_l2:
+            loss = loss + self.cfg.residual_l2 * (a_r ** 2).sum(-1).mean()
+        return loss, log_prob.detach(), a_r.detach()
 
     def update(self, batch: dict[str, torch.Tensor], update_actor: bool = True) -> dict[str, float]:
         """One critic step (Eq. 10), optionally one actor (Eq. 11) and temperature step, then Polyak."""
