@@ -74,13 +74,15 @@ def test_a_bad_value_stops_the_quickstart_before_it_writes_anything(tmp_path, na
     figures.mkdir()
     (figures / "quickstart_base_policy.png").write_bytes(b"an earlier run's figure")
     out = tmp_path / "out.ipynb"
+    for stale in (".out.ipynb.src-abc123.ipynb", ".out.ipynb.abc123.tmp.ipynb"):  # a killed run of it left these
+        (tmp_path / stale).write_text("{}")
     result = run_notebook("notebooks/00_quickstart.py", ROOT / "params" / "00_quickstart.yaml", out,
                           (name, value), ("figures_dir", figures), ("results_path", tmp_path / "q.json"))
     assert result.returncode != 0
     assert re.search(message, result.stderr), result.stderr[-2000:]
     assert [p.name for p in figures.iterdir()] == ["quickstart_base_policy.png"]
     assert (figures / "quickstart_base_policy.png").read_bytes() == b"an earlier run's figure"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["figures"]  # no notebook, no temporary files
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["figures"]  # no notebook, no temporary files (stale ones removed)
 
 
 @pytest.mark.parametrize("notebook", sorted((ROOT / "notebooks").glob("*.py")), ids=lambda p: p.name)
