@@ -159,9 +159,10 @@ def base_training_data(policy: BasePolicy, data_dir: str | Path = "data") -> dic
     different file swapped in would give its uncertainty metric other states than pi_b saw."""
     spec = BasePolicySpec(**policy.metadata["spec"])
     path, want = spec.dataset_path(data_dir), policy.metadata.get("dataset_sha256")
-    if want is not None and path.is_file() and file_sha256(path) != want:
+    have = file_sha256(path) if want is not None and path.is_file() else want
+    if have != want:
         raise ValueError(f"{path} is not the dataset this {spec.task} {spec.kind} base policy was trained on "
-                         f"(SHA-256 {file_sha256(path)[:12]}, trained on {want[:12]}): restore that file, or "
+                         f"(SHA-256 {have[:12]}, trained on {want[:12]}): restore that file, or "
                          "retrain the base policy on this one (notebook 02, `dvc repro`)")
     return load_training_data(spec, data_dir)
 
