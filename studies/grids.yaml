@@ -102,3 +102,21 @@ h6-ours:
   settings:
     slow-actor-std0.1-fixed-noent: {sac: {actor_lr: 1.0e-5, actor_every: 4, backup_entropy: false,
                                           init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
+h7-full-recipe:
+  about: >-
+    Hypothesis 4 whole: the authors' update recipe together (8 critic and 2 actor updates per env step,
+    10 critics with the target's minimum over a random 2, a 10k-step critic-only burn-in, no entropy term in
+    the target) at their Can script's batch of 64 (at 256 it runs at half the speed here), with the noise
+    fixed at 0.1 (h1: the default's near-uniform noise breaks Lift wherever the residual acts). On ours, the
+    paper's method, the residual unbounded.
+  base: lift-gmm
+  methods: [ours-distance]
+  seeds: [0, 1]
+  total_steps: 30000
+  eval_every: 5000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    full-b64-std0.1-fixed: {sac: {utd_ratio: 8, actor_every: 4, num_critics: 10, critic_subset: 2,
+                                  critic_burn_in: 10000, backup_entropy: false, batch_size: 64,
+                                  init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
