@@ -125,3 +125,28 @@ def smoke_project(dest, *targets):
     sh("git", "init", "-q", cwd=dest)
     sh("dvc", "repro", *targets, cwd=dest)
     return dest
+
+
+def smoke_layout(root):
+    """A smoke-profile workspace under ``root`` for runner tests: synthetic Lift demonstrations in robomimic's
+    format, two tiny base policies trained on them (``lift-mlp``, ``lift-diffusion``) and a calibrated U of 2.5
+    for lift-mlp. Seeded: the same files on every call."""
+    import json
+
+    from uarrl.datasets import write_robomimic
+    from uarrl.experiments.base_policies import BasePolicySpec, train_base_policy
+    from uarrl.experiments.layout import Layout
+
+    layout = Layout("smoke", root)
+    for folder in (layout.data, layout.base_policies, layout.calibrations):
+        folder.mkdir(parents=True)
+    demos = synthetic("lift", [12, 15, 10, 14], seed=0)
+    demos["actions"] = np.tanh(demos["actions"])
+    write_robomimic(layout.data / "lift_mh.hdf5", "lift", demos)
+    for name, kwargs in (("lift-mlp", {"hidden_sizes": [8]}),
+                         ("lift-diffusion", {"hidden_sizes": [8], "denoising_steps": 4})):
+        spec = BasePolicySpec(task="lift", kind=name.removeprefix("lift-"), dataset="mh", steps=5, policy_kwargs=kwargs)
+        policy, _ = train_base_policy(spec, layout.data, device="cpu", progress=False)
+        policy.save(layout.base_policies / f"{name}.pt", **policy.metadata)
+    layout.calibration("lift-mlp").write_text(json.dumps({"U": {"distance": 2.5}}))
+    return layout

@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from helpers import ROOT, load_runner, sh, synthetic
+from helpers import ROOT, load_runner, sh, smoke_layout, synthetic
 from uarrl.agent import SACConfig
 from uarrl.datasets import write_robomimic
 from uarrl.datasets.generate_kitchen import generate_kitchen
@@ -19,21 +19,7 @@ from uarrl.experiments.studies import critic_vs_return, load_grid, study_specs, 
 
 @pytest.fixture(scope="module")
 def setup(tmp_path_factory):
-    layout = Layout("smoke", tmp_path_factory.mktemp("runs"))
-    for folder in (layout.data, layout.base_policies, layout.calibrations):
-        folder.mkdir(parents=True)
-    demos = synthetic("lift", [12, 15, 10, 14], seed=0)
-    demos["actions"] = np.tanh(demos["actions"])
-    write_robomimic(layout.data / "lift_mh.hdf5", "lift", demos)
-    spec = BasePolicySpec(task="lift", kind="mlp", dataset="mh", steps=5, policy_kwargs={"hidden_sizes": [8]})
-    policy, _ = train_base_policy(spec, layout.data, device="cpu", progress=False)
-    policy.save(layout.base_policies / "lift-mlp.pt", **policy.metadata)
-    spec = BasePolicySpec(task="lift", kind="diffusion", dataset="mh", steps=5,
-                          policy_kwargs={"hidden_sizes": [8], "denoising_steps": 4})
-    policy, _ = train_base_policy(spec, layout.data, device="cpu", progress=False)
-    policy.save(layout.base_policies / "lift-diffusion.pt", **policy.metadata)
-    layout.calibration("lift-mlp").write_text(json.dumps({"U": {"distance": 2.5}}))
-    return layout
+    return smoke_layout(tmp_path_factory.mktemp("runs"))
 
 
 SAC = {"learning_starts": 20, "batch_size": 16, "hidden_sizes": [8]}
