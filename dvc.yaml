@@ -269,14 +269,9 @@ stages:
       deps:
         - notebooks/04_residual_rl.py
         - scripts/run_notebook.py
-        - uarrl/algorithm.py
-        - uarrl/agent.py
-        - uarrl/buffer.py
-        - uarrl/gating.py
-        - uarrl/schedules.py
-        - uarrl/uncertainty.py
-        - uarrl/baselines
-        - uarrl/experiments/runs.py
+        # the whole package: a run imports most of it (uarrl.experiments.runs.package_imports); after an edit
+        # of a module it does not import, finished runs resume from their checkpoints (code_version) at once
+        - uarrl
         - runs/${profile}/base_policies/${item.base}.pt
         - results/${profile}/calibration/${item.base}.json
       # the cell's own values only: an edit of another base's or condition's reruns just those cells,

@@ -18,9 +18,10 @@ sac_by_base:  # the paper's Kitchen networks and learning rates (Appendix C, Tab
   kitchen-complete-diffusion: &kitchen_sac {hidden_sizes: [256, 256, 256], actor_lr: 1.0e-5, critic_lr: 1.0e-3}
   kitchen-partial-diffusion: *kitchen_sac
   kitchen-mixed-diffusion: *kitchen_sac
-policy_decorator:  # residual bound alpha and horizon H of progressive exploration, from the paper's Appendix D grid
-  # (Kitchen Complete, where the paper names no winner of its grid alpha {0.1, 0.2, 0.3} x H {400k, 600k}: the first)
-  alpha: {lift-gmm: 0.1, can-gmm: 0.1, square-gmm: 0.05, lift-mlp: 0.1, can-diffusion: 0.2, square-diffusion: 0.05,
+policy_decorator:  # residual bound alpha (SACConfig.residual_scale) and horizon H of progressive exploration, from the
+  # paper's Appendix D grid (Kitchen Complete, where the paper names no winner of its grid alpha {0.1, 0.2, 0.3} x
+  # H {400k, 600k}: the first)
+  residual_scale: {lift-gmm: 0.1, can-gmm: 0.1, square-gmm: 0.05, lift-mlp: 0.1, can-diffusion: 0.2, square-diffusion: 0.05,
           kitchen-complete-diffusion: 0.1}
   H: {lift-gmm: 400000, can-gmm: 600000, square-gmm: 750000, lift-mlp: 400000, can-diffusion: 400000,
       square-diffusion: 500000, kitchen-complete-diffusion: 400000}
@@ -34,10 +35,10 @@ conditions:
   decay-fast: {decay_scale: 0.25}
   decay-slow: {decay_scale: 2.5}
   # the rest of Appendix D's Policy Decorator grid (run a cell with -p condition alpha-0.05 ...)
-  alpha-0.05: {alpha: 0.05}
-  alpha-0.2: {alpha: 0.2}
-  alpha-0.3: {alpha: 0.3}
-  alpha-0.5: {alpha: 0.5}
+  alpha-0.05: {sac: {residual_scale: 0.05}}
+  alpha-0.2: {sac: {residual_scale: 0.2}}
+  alpha-0.3: {sac: {residual_scale: 0.3}}
+  alpha-0.5: {sac: {residual_scale: 0.5}}
   H-600k: {H: 600000}
   H-800k: {H: 800000}
   H-1M: {H: 1000000}

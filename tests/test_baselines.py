@@ -1,6 +1,7 @@
 """Each baseline's defining behaviour, by construction, and a short learning run of each."""
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -12,6 +13,7 @@ from uarrl.algorithm import RunConfig, learn
 from uarrl.baselines import ibrl_rpl, policy_decorator, rpl
 from uarrl.baselines.ibrl import IBRL, IBRLConfig
 from uarrl.envs import make
+from uarrl.methods import METHODS
 
 OBS, ACT = 3, 2
 TINY_IBRL = dict(hidden_sizes=(16, 16), device="cpu")
@@ -19,7 +21,7 @@ TINY_IBRL = dict(hidden_sizes=(16, 16), device="cpu")
 
 def test_policy_decorator_residual_stays_within_alpha():
     alpha = 0.05
-    agent = policy_decorator.make_agent(OBS, ACT, alpha, SACConfig(hidden_sizes=(16,), device="cpu"))
+    agent = policy_decorator.make_agent(OBS, ACT, SACConfig(hidden_sizes=(16,), residual_scale=alpha, device="cpu"))
     with torch.no_grad():  # a residual mean pinned far outside the bound: tanh saturates at 1
         agent.actor.mean.bias.fill_(5.0)
     obs = np.random.default_rng(0).normal(size=(200, OBS))
@@ -27,8 +29,10 @@ def test_policy_decorator_residual_stays_within_alpha():
     a_c, _ = agent.act(obs, a_b)
     assert np.abs(a_c - a_b).max() <= alpha + 1e-6
     assert np.abs(a_c - a_b).max() > 0.9 * alpha  # and it does use the bound
-    with pytest.raises(ValueError, match="residual bound alpha"):
-        policy_decorator.make_agent(OBS, ACT, 0.0, SACConfig())
+    with pytest.raises(ValueError, match=r"residual bound alpha \(residual_scale\) must be in \(0, 1\], got 2"):
+        policy_decorator.make_agent(OBS, ACT, SACConfig(residual_scale=2.0))
+    with pytest.raises(ValueError, match="critic_input must be 'combined'"):  # refused, not silently replaced
+        policy_decorator.make_agent(OBS, ACT, SACConfig(critic_input="residual"))
 
 
 def test_policy_decorator_masks_the_residual_with_probability_one_minus_step_over_H():
@@ -83,7 +87,7 @@ def test_ibrl_bootstrap_target_chooses_between_next_base_action_and_actor(monkey
 
 
 def test_ibrl_rpl_proposals_are_a_b_and_a_b_plus_a_r(monkeypatch):
-    agent = ibrl_rpl.make_agent(OBS, ACT, **TINY_IBRL)
+    agent = ibrl_rpl.make_agent(OBS, ACT, IBRLConfig(**TINY_IBRL))
     with torch.no_grad():
         agent.actor.out.bias.fill_(0.3)  # a_r = tanh(0.3) everywhere
     seen = []
@@ -100,7 +104,7 @@ def test_ibrl_rpl_proposals_are_a_b_and_a_b_plus_a_r(monkeypatch):
     base, residual = seen[0].numpy()
     np.testing.assert_array_equal(base, a_b)
     np.testing.assert_allclose(residual, np.clip(a_b + np.tanh(0.3), -1, 1), atol=1e-6)
-    fresh = ibrl_rpl.make_agent(OBS, ACT, **TINY_IBRL)  # a_r starts at 0: both proposals agree
+    fresh = ibrl_rpl.make_agent(OBS, ACT, IBRLConfig(**TINY_IBRL))  # a_r starts at 0: both proposals agree
     assert np.allclose(fresh.rl_proposal(fresh.actor, torch.as_tensor(obs), torch.as_tensor(a_b)).detach(), a_b)
     assert not IBRL(OBS, ACT, IBRLConfig(**TINY_IBRL)).cfg.residual  # IBRL's actor is from scratch
 
@@ -117,25 +121,20 @@ def test_ibrl_state_round_trip_and_bad_config():
         IBRLConfig(beta=0.0)
 
 
-SMOKE_SAC = SACConfig(hidden_sizes=(32, 32), batch_size=32, learning_starts=100, device="cpu")
-SMOKE_IBRL = IBRLConfig(hidden_sizes=(32, 32), batch_size=32, learning_starts=100, device="cpu")
-METHODS = {
-    "rpl": (lambda o, a: rpl_agent(o, a), rpl.switch),
-    "policy-decorator": (lambda o, a: policy_decorator.make_agent(o, a, 0.2, SMOKE_SAC),
-                         lambda: policy_decorator.ProgressiveExploration(H=200)),
-    "ibrl": (lambda o, a: IBRL(o, a, SMOKE_IBRL), rpl.switch),
-    "ibrl-rpl": (lambda o, a: ibrl_rpl.make_agent(o, a, **{**SMOKE_IBRL.__dict__}), rpl.switch),
-}
+SMOKE = {"hidden_sizes": (32, 32), "batch_size": 32, "learning_starts": 100, "device": "cpu"}
+SMOKE_METHODS = {"rpl": {}, "policy-decorator": {"residual_scale": 0.2}, "ibrl": {}, "ibrl-rpl": {}}
 
 
-def rpl_agent(obs_dim, act_dim):
-    from uarrl.agent import ResidualSAC
-    return ResidualSAC(obs_dim, act_dim, SMOKE_SAC)
+def parts(name):
+    """A method's learner and switch as the registry builds them (Policy Decorator's H: 200 steps)."""
+    method = METHODS[name]
+    config = method.config(**SMOKE, **SMOKE_METHODS[name])
+    return (lambda o, a: method.agent(o, a, config)), (lambda: method.switch(SimpleNamespace(H=200), None))
 
 
-@pytest.mark.parametrize("method", sorted(METHODS))
+@pytest.mark.parametrize("method", sorted(SMOKE_METHODS))
 def test_short_learning_run(method, base_policy):
-    make_agent, make_switch = METHODS[method]
+    make_agent, make_switch = parts(method)
     cfg = RunConfig(total_steps=400, eval_every=200, eval_episodes=3, seed=1, progress=False,
                     eval_learner_only=method == "policy-decorator")
     records, agent = learn(make("point-gap"), make("point-gap"), base_policy, make_agent, make_switch(), cfg)

@@ -24,7 +24,7 @@ SPECS = {  # run_id -> the spec's fields besides the shared ones below
                         sac={**SAC, "utd_ratio": 2, "actor_every": 2, "num_critics": 4, "critic_subset": 2, "n_step": 3,
                              "demo_ratio": 0.5, "critic_burn_in": 30, "init_log_std": -2.3, "residual_l2": 0.1}),
     "rpl-residual-critic": dict(method="rpl", condition="residual-critic", sac={**SAC, "critic_input": "residual"}),
-    "policy-decorator": dict(method="policy-decorator", alpha=0.1, H=30, sac=SAC),
+    "policy-decorator": dict(method="policy-decorator", H=30, sac={**SAC, "residual_scale": 0.1}),
     "ibrl": dict(method="ibrl", ibrl=SAC),
     "ibrl-rpl": dict(method="ibrl-rpl", ibrl=SAC),
     "dppo": dict(method="dppo", base="lift-diffusion", dppo=DPPO, horizon=15),

@@ -27,7 +27,8 @@ HORIZON = 10  # the runner's plumbing, not learning: Lift's own 300-step evaluat
 
 
 def run(layout, **kwargs):
-    spec = RunSpec(base="lift-mlp", total_steps=60, eval_every=60, eval_episodes=1, sac=SAC, horizon=HORIZON, **kwargs)
+    spec = RunSpec(**{"base": "lift-mlp", "total_steps": 60, "eval_every": 60, "eval_episodes": 1, "sac": SAC,
+                      "horizon": HORIZON, **kwargs})
     return spec, run_experiment(spec, layout, device="cpu", progress=False)
 
 
@@ -122,12 +123,15 @@ def test_a_kitchen_run_records_the_normalized_reward(tmp_path):
 def test_baseline_cells_from_params():
     settings = {"seeds": [0], "total_steps": {"lift-gmm": 100}, "eval_every": 50, "eval_episodes": 2,
                 "decay_rate": {"lift-gmm": 40}, "checkpoint_every": 10, "sac": {"batch_size": 8},
-                "policy_decorator": {"alpha": {"lift-gmm": 0.2}, "H": {"lift-gmm": 600}},
+                "policy_decorator": {"residual_scale": {"lift-gmm": 0.2}, "H": {"lift-gmm": 600}},
                 "ibrl": {"hidden_sizes": [64]},
-                "conditions": {"default": {}, "alpha-0.05": {"alpha": 0.05}, "greedy": {"ibrl": {"beta": 1e9}}}}
+                "conditions": {"default": {}, "alpha-0.05": {"sac": {"residual_scale": 0.05}},
+                               "greedy": {"ibrl": {"beta": 1e9}}}}
     pd_spec = cell_specs("lift-gmm", "policy-decorator", "default", settings)[0]
-    assert (pd_spec.alpha, pd_spec.H, pd_spec.cell) == (0.2, 600, "lift-gmm_policy-decorator")
-    assert cell_specs("lift-gmm", "policy-decorator", "alpha-0.05", settings)[0].alpha == 0.05
+    # the bound by its one name, residual_scale, over the shared sac settings; H a field of the spec
+    assert (pd_spec.sac, pd_spec.H, pd_spec.cell) == ({"batch_size": 8, "residual_scale": 0.2}, 600,
+                                                      "lift-gmm_policy-decorator")
+    assert cell_specs("lift-gmm", "policy-decorator", "alpha-0.05", settings)[0].sac["residual_scale"] == 0.05
     greedy = cell_specs("lift-gmm", "ibrl-rpl", "greedy", settings)[0]
     assert greedy.ibrl == {"hidden_sizes": [64], "beta": 1e9} and greedy.run_id == "lift-gmm_ibrl-rpl_greedy_s0"
     table = {**settings, "total_steps": {"can-diffusion": 100}, "horizon": 30,
@@ -141,14 +145,14 @@ def test_baseline_cells_from_params():
     with pytest.raises(ValueError, match=r"missing \['policy_decorator'\]"):
         cell_specs("lift-gmm", "policy-decorator", "default",
                    {k: v for k, v in settings.items() if k != "policy_decorator"})
-    with pytest.raises(ValueError, match="policy_decorator.alpha has no value for base 'can-gmm'"):
+    with pytest.raises(ValueError, match="policy_decorator.residual_scale has no value for base 'can-gmm'"):
         cell_specs("can-gmm", "policy-decorator", "default", {**settings, "total_steps": {"can-gmm": 1},
                                                               "decay_rate": {"can-gmm": 1}})
 
 
 @pytest.mark.parametrize("method", ["policy-decorator", "ibrl", "ibrl-rpl"])
 def test_baselines_run_through_the_runner(setup, method):
-    spec, frame = run(setup, method=method, alpha=0.1, H=30, ibrl={**SAC, "hidden_sizes": [8]})
+    spec, frame = run(setup, method=method, H=30, sac={**SAC, "residual_scale": 0.1}, ibrl={**SAC, "hidden_sizes": [8]})
     assert spec.run_id == f"lift-mlp_{method}_s0" and set(frame["metric"]) == {"none"}
     on_disk = pd.read_csv(setup.runs / spec.cell / f"{spec.run_id}.csv")
     assert list(on_disk.columns[: len(COLUMNS)]) == COLUMNS and on_disk["step"].tolist() == [0, 60]
@@ -405,3 +409,58 @@ def test_a_fixed_residual_moves_only_its_dimensions(monkeypatch):
     noisy = [module.FixedResidual("noise", "all", 0.1, seed=3).act(None, np.zeros((1, 7)))[0] for _ in range(2)]
     np.testing.assert_array_equal(noisy[0], noisy[1])  # seeded: the same draws for the same seed
     assert 0 < np.abs(noisy[0]).mean() < 0.5
+
+
+def test_a_method_added_to_the_registry_alone_runs_through_the_runner(setup, monkeypatch):
+    from uarrl import methods
+    from uarrl.agent import ResidualSAC
+
+    class EveryOtherStep:  # a toy switch: the residual acts on odd steps
+        def reset(self, seed):
+            pass
+
+        def __call__(self, obs, step):
+            return step % 2 == 1
+
+        def describe(self, step):
+            return {"tau": float("nan")}
+
+    monkeypatch.setattr(methods, "METHODS", dict(methods.METHODS))  # the test's registration ends with it
+    methods.register("toy", methods.Method("a residual on every other step", SACConfig, agent=ResidualSAC,
+                                           switch=lambda spec, gate: EveryOtherStep()))
+    spec, frame = run(setup, method="toy")
+    assert spec.run_id == "lift-mlp_toy_s0" and set(frame["method"]) == {"toy"}
+    assert frame["train_base_action_fraction"].iloc[-1] == pytest.approx(0.5, abs=0.05)
+    assert (setup.runs / "lift-mlp_toy" / "lift-mlp_toy_s0.csv").is_file()
+    assert cell_specs("lift-mlp", "toy", "default", {"seeds": [1], "total_steps": 10, "eval_every": 5,
+                                                     "eval_episodes": 1, "decay_rate": 1, "checkpoint_every": 5,
+                                                     "sac": {"batch_size": 4}, "conditions": {"default": {}}}
+                      )[0].sac == {"batch_size": 4}
+    with pytest.raises(ValueError, match="registered already"):
+        methods.register("toy", methods.METHODS["toy"])
+    with pytest.raises(ValueError, match="unknown method 'nope'; choose from .*'toy'"):
+        RunSpec(base="lift-mlp", method="nope")
+
+
+def test_the_code_hash_covers_every_module_a_run_imports(setup):
+    """Run ours and DPPO in a fresh interpreter; every uarrl module it then holds is in the hashed files."""
+    from uarrl.experiments.runs import package_imports
+    program = f"""
+import sys
+from uarrl.experiments.layout import Layout
+from uarrl.experiments.runs import RunSpec, run_experiment
+layout = Layout("smoke", {str(setup.root)!r})
+run_experiment(RunSpec(base="lift-mlp", condition="imports", total_steps=30, eval_every=30, eval_episodes=1,
+                       horizon=10, sac={{"learning_starts": 10, "batch_size": 8, "hidden_sizes": [8]}}),
+               layout, device="cpu", progress=False)
+run_experiment(RunSpec(base="lift-diffusion", method="dppo", condition="imports", total_steps=30, eval_every=30,
+                       eval_episodes=1, horizon=10, dppo={{"ft_denoising_steps": 2, "n_steps": 10, "minibatch_size": 8,
+                       "update_epochs": 1, "critic_hidden_sizes": [8]}}), layout, device="cpu", progress=False)
+print("\\n".join(m.__file__ for name, m in sys.modules.items() if name.split(".")[0] == "uarrl"))
+"""
+    result = sh(sys.executable, "-c", program, cwd=ROOT)
+    loaded = {p for p in result.stdout.split()}
+    hashed = {str(p) for p in package_imports()}
+    assert len(loaded) > 20 and loaded <= hashed, sorted(loaded - hashed)
+    assert {"envs/manipulation.py", "policies/gmm_rnn.py", "methods.py", "utils.py"} <= {
+        p.split("uarrl/", 1)[1] for p in hashed}

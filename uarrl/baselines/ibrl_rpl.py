@@ -17,13 +17,11 @@ Everything else (5 critics, min over a random 2, LayerNorm, actor dropout 0.5, l
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from uarrl.baselines.ibrl import IBRL, IBRLConfig
 
 
-def config(**settings) -> IBRLConfig:
-    """IBRLConfig with the residual actor; ``settings`` override any other field."""
-    return IBRLConfig(**{**settings, "residual": True})
-
-
-def make_agent(obs_dim: int, act_dim: int, **settings) -> IBRL:
-    return IBRL(obs_dim, act_dim, config(**settings))
+def make_agent(obs_dim: int, act_dim: int, config: IBRLConfig) -> IBRL:
+    """IBRL with the residual actor (``config.residual`` set); every other setting is ``config``'s."""
+    return IBRL(obs_dim, act_dim, replace(config, residual=True))

@@ -2,8 +2,9 @@
 Policy Model", 2024), with the settings the paper's Appendix D sweeps.
 
 * Bounded residual: the executed action is ``a_b + alpha * a_r`` with a_r a tanh-Gaussian SAC
-  residual in [-1, 1] (:class:`uarrl.agent.ResidualSAC` with ``residual_scale = alpha``), clipped
-  to the action box; the critic scores that summed action (``critic_input="combined"``).
+  residual in [-1, 1] (:class:`uarrl.agent.ResidualSAC`; alpha is ``SACConfig.residual_scale``, the
+  residual's bound by one name for every method), clipped to the action box; the critic scores that
+  summed action (``critic_input="combined"``).
 * Progressive exploration: during training the residual is applied with probability
   ``min(step / H, 1)`` and otherwise the base action alone is executed
   (:class:`ProgressiveExploration`, the switch of :func:`uarrl.algorithm.learn`).
@@ -12,14 +13,12 @@ Policy Model", 2024), with the settings the paper's Appendix D sweeps.
   ``learner_score``, the normalized reward) and, as every method here is evaluated, the success rate
   under the same switch as in training (``success_rate``, the figures' curves).
 
-Appendix D's grid (alpha and H per task) is in ``params/04_residual_rl.yaml``.
+Appendix D's grid (alpha and H per task) is in ``params/04_residual_rl.yaml`` (``policy_decorator``).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import replace
-
 import numpy as np
 
 from uarrl.agent import ResidualSAC, SACConfig
@@ -47,8 +46,12 @@ class ProgressiveExploration:
         return f"ProgressiveExploration(H={self.schedule.H})"
 
 
-def make_agent(obs_dim: int, act_dim: int, alpha: float, sac: SACConfig) -> ResidualSAC:
-    """A SAC residual bounded by alpha, with its critic on the summed action."""
-    if not 0 < alpha <= 1:
-        raise ValueError(f"Policy Decorator: the residual bound alpha must be in (0, 1], got {alpha}")
-    return ResidualSAC(obs_dim, act_dim, replace(sac, residual_scale=alpha, critic_input="combined"))
+def make_agent(obs_dim: int, act_dim: int, sac: SACConfig) -> ResidualSAC:
+    """A SAC residual bounded by alpha = ``sac.residual_scale``, with its critic on the summed action."""
+    if not 0 < sac.residual_scale <= 1:
+        raise ValueError(f"Policy Decorator: the residual bound alpha (residual_scale) must be in (0, 1], "
+                         f"got {sac.residual_scale}")
+    if sac.critic_input != "combined":
+        raise ValueError(f"Policy Decorator's critic scores the summed action: critic_input must be 'combined', "
+                         f"got {sac.critic_input!r}")
+    return ResidualSAC(obs_dim, act_dim, sac)

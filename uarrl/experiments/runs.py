@@ -9,16 +9,18 @@ Its evaluation records become one tidy CSV with :data:`COLUMNS` first, in the fo
 a Franka Kitchen run's records also hold ``score``, D4RL's normalized reward (the mean return
 over the four sub-tasks), which its figures plot.
 
-Methods: ``ours`` (the gate of Eq. 5 with ``metric`` distance or ensemble) and the baselines
-of :mod:`uarrl.baselines`: ``rpl`` (residual RL with the combined-action critic and no gate:
-every step executes a_b + a_r), ``policy-decorator``, ``ibrl`` and ``ibrl-rpl``. All run in the
-same loop (:func:`uarrl.algorithm.learn`) with the same replay and evaluation.
+Methods come from the registry :data:`uarrl.methods.METHODS`: ``ours`` (the gate of Eq. 5 with
+``metric`` distance or ensemble) and the baselines of :mod:`uarrl.baselines` (``rpl``, residual RL
+with the combined-action critic and no gate: every step executes a_b + a_r; ``policy-decorator``,
+``ibrl``, ``ibrl-rpl``, ``dppo``). All but DPPO run in the same loop (:func:`uarrl.algorithm.learn`)
+with the same replay and evaluation.
 A ``condition`` names an ablation setting (``residual-critic``, ``tau-constant``, ...);
 ``default`` is the paper's method as is.
 """
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import json
 import multiprocessing as mp
@@ -32,11 +34,11 @@ import pandas as pd
 import torch
 
 import uarrl
-from uarrl.agent import ResidualSAC, SACConfig
+from uarrl import methods
+from uarrl.agent import SACConfig
 from uarrl.algorithm import CheckpointMismatch, RunConfig, learn
-from uarrl.baselines import dppo, ibrl_rpl, policy_decorator, rpl
 from uarrl.baselines.dppo import DPPOConfig
-from uarrl.baselines.ibrl import IBRL, IBRLConfig
+from uarrl.baselines.ibrl import IBRLConfig
 from uarrl.envs import make
 from uarrl.envs.kitchen import TASKS as KITCHEN_TASKS
 from uarrl.envs.kitchen import normalized_score
@@ -49,25 +51,47 @@ from uarrl.gating import UncertaintyGate
 from uarrl.schedules import Constant, ExponentialDecay
 from uarrl.utils import check_number, from_params
 
-METHODS = ("ours", "rpl", "policy-decorator", "ibrl", "ibrl-rpl", "dppo")
-LEARNING_CODE = ("algorithm", "agent", "buffer", "gating", "schedules", "uncertainty",  # uarrl modules
-                 "policies/diffusion", "baselines/rpl", "baselines/policy_decorator", "baselines/ibrl",
-                 "baselines/ibrl_rpl", "baselines/dppo")
+
+
+def package_imports(module: str = __name__) -> list[Path]:
+    """The files of the ``uarrl`` modules that importing ``module`` loads: its imports, theirs and so on,
+    read from the source (``import`` statements anywhere in a file, parent packages' ``__init__``)."""
+    package = Path(uarrl.__file__).parent
+    found, todo = set(), [module]
+    while todo:
+        parts = todo.pop().split(".")
+        for depth in range(1, len(parts) + 1):  # importing a.b.c runs a/__init__, a/b/__init__, then c
+            folder = package.joinpath(*parts[1:depth])
+            path = folder / "__init__.py" if folder.is_dir() else folder.with_suffix(".py")
+            if not path.is_file() or path in found:
+                continue
+            found.add(path)
+            for node in ast.walk(ast.parse(path.read_text())):
+                if isinstance(node, ast.Import):
+                    todo += [alias.name for alias in node.names if alias.name.split(".")[0] == "uarrl"]
+                elif isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "uarrl":
+                    todo += [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
+    return sorted(found)
 
 
 def code_version() -> str:
-    """A hash of the modules that decide what a run learns: a checkpoint from other code is stale."""
+    """A hash of every module of the package a run imports: a checkpoint from other code is stale."""
+    package = Path(uarrl.__file__).parent
     digest = hashlib.sha256()
-    for name in LEARNING_CODE:
-        digest.update((Path(uarrl.__file__).parent / f"{name}.py").read_bytes())
+    for path in package_imports():
+        digest.update(path.relative_to(package).as_posix().encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()[:16]
+
+
 COLUMNS = ["task", "base", "method", "metric", "seed", "step", "success_rate", "base_action_fraction", "tau"]
 
 
 def split_method(label: str) -> tuple[str, str]:
-    """``"ours-distance"`` -> ``("ours", "distance")``; a baseline has no metric: ``"ibrl"`` -> ``("ibrl", "none")``."""
-    if label.startswith("ours-"):
-        return "ours", label.removeprefix("ours-")
+    """``"ours-distance"`` -> ``("ours", "distance")`` (a gated method names its metric); a method without a gate has
+    none: ``"ibrl"`` -> ``("ibrl", "none")``."""
+    for name, method in methods.METHODS.items():
+        if method.gated and label.startswith(f"{name}-"):
+            return name, label.removeprefix(f"{name}-")
     return label, "none"
 
 
@@ -77,7 +101,7 @@ class RunSpec:
 
     base: str  # a base policy of notebook 02, e.g. "lift-gmm"
     method: str = "ours"
-    metric: str = "distance"  # ours: distance | ensemble (rpl has none)
+    metric: str = "distance"  # a gated method (ours): distance | ensemble (the others have none)
     condition: str = "default"  # the ablation setting this run belongs to
     seed: int = 0
     total_steps: int = 100_000
@@ -89,18 +113,21 @@ class RunSpec:
     U: float | None = None  # None: the calibrated U of (base, metric)
     checkpoint_every: int = 10_000
     horizon: int | None = None  # None: the task's own; shorter only for the smoke profile's tiny runs
-    sac: dict = field(default_factory=dict)  # ours, rpl, policy-decorator
-    alpha: float = 0.1  # policy-decorator: residual bound
+    # overrides of the method's settings dataclass, in the field its registry entry names (Method.settings);
+    # the residual's bound is sac's (or ibrl's) residual_scale, Policy Decorator's alpha
+    sac: dict = field(default_factory=dict)  # ours, rpl, policy-decorator: SACConfig
+    ibrl: dict = field(default_factory=dict)  # ibrl, ibrl-rpl: IBRLConfig
+    dppo: dict = field(default_factory=dict)  # dppo: DPPOConfig
     H: float = 400_000  # policy-decorator: progressive exploration reaches 1 at step H
-    ibrl: dict = field(default_factory=dict)  # ibrl, ibrl-rpl: overrides of IBRLConfig
-    dppo: dict = field(default_factory=dict)  # dppo: overrides of DPPOConfig
 
     def __post_init__(self):
-        if self.method not in METHODS:
-            raise ValueError(f"run spec: unknown method {self.method!r}; choose from {METHODS}")
-        if self.method == "ours" and self.metric not in ("distance", "ensemble"):
-            raise ValueError(f"run spec: metric must be 'distance' or 'ensemble' for ours, got {self.metric!r}")
-        if self.method != "ours":
+        if self.method not in methods.METHODS:
+            raise ValueError(f"run spec: unknown method {self.method!r}; choose from {tuple(methods.METHODS)}")
+        if methods.get(self.method).gated:
+            if self.metric not in ("distance", "ensemble"):
+                raise ValueError(f"run spec: metric must be 'distance' or 'ensemble' for {self.method}, "
+                                 f"got {self.metric!r}")
+        else:
             self.metric = "none"
         if self.schedule not in ("exponential", "constant"):
             raise ValueError(f"run spec: schedule must be 'exponential' or 'constant', got {self.schedule!r}")
@@ -112,7 +139,7 @@ class RunSpec:
         for name in ("total_steps", "eval_every", "eval_episodes", "checkpoint_every"):
             check_number(self, name, "[1, inf)", integer=True)
         check_number(self, "seed", "[0, inf)", integer=True)
-        for name in ("decay_rate", "H", "alpha"):
+        for name in ("decay_rate", "H"):
             check_number(self, name, "(0, inf)")
         if self.U is not None:
             check_number(self, "U", "[0, inf)")
@@ -130,7 +157,7 @@ class RunSpec:
     @property
     def cell(self) -> str:
         """The seeds of one (base, method, condition) share a cell: one curve with a band."""
-        method = f"ours-{self.metric}" if self.method == "ours" else self.method
+        method = f"{self.method}-{self.metric}" if methods.get(self.method).gated else self.method
         return f"{self.base}_{method}" + ("" if self.condition == "default" else f"_{self.condition}")
 
     @property
@@ -140,7 +167,11 @@ class RunSpec:
 
 CELL_SETTINGS = ("seeds", "total_steps", "eval_every", "eval_episodes", "decay_rate", "checkpoint_every", "sac",
                  "conditions")
-METHOD_SETTINGS = {"policy-decorator": "policy_decorator", "ibrl": "ibrl", "ibrl-rpl": "ibrl", "dppo": "dppo"}
+
+
+def own_section(method: str) -> str:
+    """The params section holding a method's own settings per base policy: ``policy-decorator`` -> ``policy_decorator``."""
+    return method.replace("-", "_")
 
 
 def cell_specs(base: str, method: str, condition: str, settings: dict,
@@ -152,18 +183,21 @@ def cell_specs(base: str, method: str, condition: str, settings: dict,
     the paper's Table 3 does for the diffusion policies) or are one number for every base (the
     small profiles); an optional ``horizon`` shortens the
     episodes (the smoke profile); ``conditions`` maps condition names to overrides of
-    RunSpec fields, of ``seeds``, ``sac`` and ``ibrl`` (merged) or ``decay_scale`` (multiplies
-    the decay rate). A baseline's own settings (:data:`METHOD_SETTINGS`) are needed only for it:
-    ``policy_decorator`` maps ``alpha`` and ``H`` to a value per base policy (or one), ``ibrl`` and
-    ``dppo`` hold IBRLConfig and DPPOConfig fields. An optional ``sac_by_base`` maps base
+    RunSpec fields, of ``seeds``, of the method's settings (``sac``, ``ibrl`` or ``dppo``: merged) or
+    ``decay_scale`` (multiplies the decay rate). A method's own sections are needed only for it: ``ibrl`` and
+    ``dppo`` hold IBRLConfig and DPPOConfig fields; a method with own run-spec settings (its registry entry's
+    ``own``) has a section of its name (:func:`own_section`) mapping each of those, and any of its settings
+    dataclass's fields, to a value per base policy (or one): ``policy_decorator`` holds ``H`` and
+    ``residual_scale`` (alpha). An optional ``sac_by_base`` maps base
     policy names to SACConfig overrides for their runs (the paper's Kitchen networks and
-    learning rates): ``sac``, then the base's, then the condition's. ``only_seeds`` keeps those of
-    the cell's seeds (a long cell split over machines or sessions).
+    learning rates): ``sac``, then the base's, then the method's section, then the condition's.
+    ``only_seeds`` keeps those of the cell's seeds (a long cell split over machines or sessions).
     """
-    missing = sorted(set(CELL_SETTINGS) - set(settings))
     method, metric = split_method(method)
-    if method in METHOD_SETTINGS and METHOD_SETTINGS[method] not in settings:
-        missing.append(METHOD_SETTINGS[method])
+    entry = methods.get(method)
+    section = own_section(method) if entry.own else None
+    needed = set(CELL_SETTINGS) | ({entry.settings, section} - {None})
+    missing = sorted(needed - set(settings))
     if missing:
         raise ValueError(f"run settings: missing {missing}")
     conditions = settings["conditions"]
@@ -179,9 +213,6 @@ def cell_specs(base: str, method: str, condition: str, settings: dict,
             raise ValueError(f"only_seeds {only_seeds} must be some of the cell's seeds {seeds}")
         seeds = [seed for seed in seeds if seed in only_seeds]
     scale = overrides.pop("decay_scale", 1.0)
-    sac = {**settings["sac"], **(settings.get("sac_by_base") or {}).get(base, {}), **overrides.pop("sac", {})}
-    ibrl = {**settings.get("ibrl", {}), **overrides.pop("ibrl", {})}
-    dppo_settings = {**settings.get("dppo", {}), **overrides.pop("dppo", {})}
 
     def for_base(table, name: str):
         if not isinstance(table, dict):  # one value for every base
@@ -190,24 +221,25 @@ def cell_specs(base: str, method: str, condition: str, settings: dict,
             raise ValueError(f"run settings: {name} has no value for base {base!r}; it has {sorted(table)}")
         return table[base]
 
+    own = {name: for_base(table, f"{section}.{name}") for name, table in (settings[section] if section else {}).items()}
+    learner = {**settings.get(entry.settings, {}),
+               **((settings.get("sac_by_base") or {}).get(base, {}) if entry.settings == "sac" else {}),
+               **{name: value for name, value in own.items() if name not in entry.own},
+               **overrides.pop(entry.settings, {})}
+    for name in {"sac", "ibrl", "dppo"} - {entry.settings}:
+        overrides.pop(name, None)  # a condition shared by several methods: the others' settings
     fields_ = {"base": base, "method": method, "metric": metric, "condition": condition,
                "total_steps": for_base(settings["total_steps"], "total_steps"), "eval_every": settings["eval_every"],
-               "eval_episodes": settings["eval_episodes"], "checkpoint_every": settings["checkpoint_every"], "sac": sac,
-               "horizon": settings.get("horizon")}
-    if method == "ours":  # the only method with a threshold; its decay rate may depend on the metric
+               "eval_episodes": settings["eval_episodes"], "checkpoint_every": settings["checkpoint_every"],
+               entry.settings: learner, "horizon": settings.get("horizon"),
+               **{name: value for name, value in own.items() if name in entry.own}}
+    if entry.gated:  # a threshold; its decay rate may depend on the metric
         decay = for_base(settings["decay_rate"], "decay_rate")
         if isinstance(decay, dict):
             if metric not in decay:
                 raise ValueError(f"run settings: decay_rate of {base!r} has no value for metric {metric!r}: {decay}")
             decay = decay[metric]
         fields_["decay_rate"] = decay * scale
-    if method == "policy-decorator":
-        fields_.update({name: for_base(settings["policy_decorator"][name], f"policy_decorator.{name}")
-                        for name in ("alpha", "H")})
-    if method in ("ibrl", "ibrl-rpl"):
-        fields_["ibrl"] = ibrl
-    if method == "dppo":
-        fields_["dppo"] = dppo_settings
     return [RunSpec.from_params({**fields_, **overrides, "seed": seed}) for seed in seeds]
 
 
@@ -232,22 +264,23 @@ def calibrated_threshold(calibration_path, metric: str) -> float:
 
 def method_parts(spec: RunSpec, base, base_spec: BasePolicySpec, layout: Layout, device: str):
     """The agent factory and the switch of ``spec``'s method (see :func:`uarrl.algorithm.learn`)."""
-    sac = SACConfig(**{**spec.sac, "device": device})
-    if spec.method == "ours":
+    method = methods.get(spec.method)
+    config = learner_config(spec, device)
+
+    def gate() -> UncertaintyGate:  # Eq. 5: U of the base's training states against the decaying tau
         metric = make_metric(spec.metric, base, base_training_data(base, layout.data)["obs"], device=device)
         U = spec.U if spec.U is not None else calibrated_threshold(layout.calibration(spec.base), spec.metric)
         schedule = (ExponentialDecay(U, spec.decay_rate, spec.minimum * U) if spec.schedule == "exponential"
                     else Constant(U))
-        return (lambda obs_dim, act_dim: ResidualSAC(obs_dim, act_dim, sac)), UncertaintyGate(metric, schedule)
-    if spec.method == "rpl":
-        return (lambda obs_dim, act_dim: ResidualSAC(obs_dim, act_dim, sac)), rpl.switch()
-    if spec.method == "policy-decorator":
-        return ((lambda obs_dim, act_dim: policy_decorator.make_agent(obs_dim, act_dim, spec.alpha, sac)),
-                policy_decorator.ProgressiveExploration(spec.H))
-    ibrl = {**spec.ibrl, "device": device}
-    if spec.method == "ibrl":
-        return (lambda obs_dim, act_dim: IBRL(obs_dim, act_dim, IBRLConfig(**ibrl))), rpl.switch()
-    return (lambda obs_dim, act_dim: ibrl_rpl.make_agent(obs_dim, act_dim, **ibrl)), rpl.switch()
+        return UncertaintyGate(metric, schedule)
+
+    return (lambda obs_dim, act_dim: method.agent(obs_dim, act_dim, config)), method.switch(spec, gate)
+
+
+def learner_config(spec: RunSpec, device: str):
+    """The method's settings dataclass with the spec's overrides."""
+    method = methods.get(spec.method)
+    return method.config(**{**getattr(spec, method.settings), "device": device})
 
 
 def provenance(spec: RunSpec, layout: Layout) -> dict:
@@ -281,15 +314,16 @@ def run_experiment(spec: RunSpec, layout: Layout, device: str = "auto", progress
                     checkpoint_path=str(layout.checkpoints / f"{spec.run_id}.pt"),
                     provenance=provenance(spec, layout),
                     progress_desc=spec.run_id, progress_position=position,
-                    eval_learner_only=spec.method == "policy-decorator")  # its own protocol too
-    if spec.method == "dppo":  # on-policy: its own loop
+                    eval_learner_only=methods.get(spec.method).learner_evaluation)
+    method = methods.get(spec.method)
+    if method.loop is not None:  # its own loop (DPPO: on-policy)
         def train(resume: bool):
-            config = DPPOConfig(**{**spec.dppo, "device": device})
-            return dppo.run(make(task, spec.horizon), make(task, spec.horizon), base, config, cfg, resume)
+            return method.loop(make(task, spec.horizon), make(task, spec.horizon), base, learner_config(spec, device),
+                               cfg, resume)
     else:
         make_agent, switch = method_parts(spec, base, base_spec, layout, device)
         # replayed beside the online data only when asked for (an addition to the paper's method)
-        with_demos = max(spec.sac.get("demo_ratio", 0.0), spec.ibrl.get("demo_ratio", 0.0)) > 0
+        with_demos = getattr(spec, method.settings).get("demo_ratio", 0.0) > 0
         demos = base_training_data(base, layout.data) if with_demos else None
 
         def train(resume: bool):
