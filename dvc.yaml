@@ -55,9 +55,9 @@ stages:
             cache: false
 
   kitchen_demonstrations:
-    cmd: python scripts/run_notebook.py notebooks/01_kitchen_demonstrations.py params/01_kitchen_demonstrations.yaml runs/${profile}/notebooks/01_kitchen_demonstrations.ipynb
+    cmd: python scripts/run_notebook.py notebooks/02_kitchen_demonstrations.py params/02_kitchen_demonstrations.yaml runs/${profile}/notebooks/02_kitchen_demonstrations.ipynb
     deps:
-      - notebooks/01_kitchen_demonstrations.py
+      - notebooks/02_kitchen_demonstrations.py
       - scripts/run_notebook.py
       - uarrl/demonstrators
       - uarrl/datasets
@@ -65,12 +65,12 @@ stages:
     params:
       - params/profile.yaml:
           - profile
-      - params/01_kitchen_demonstrations.yaml:
+      - params/02_kitchen_demonstrations.yaml:
     outs:
       - data/${profile}/kitchen_complete.hdf5
       - data/${profile}/kitchen_partial.hdf5
       - data/${profile}/kitchen_mixed.hdf5
-      - runs/${profile}/notebooks/01_kitchen_demonstrations.ipynb
+      - runs/${profile}/notebooks/02_kitchen_demonstrations.ipynb
       - figures/${profile}/demonstrations_kitchen.png:
           cache: false
     metrics:
@@ -78,7 +78,7 @@ stages:
           cache: false
 
   base_policies:
-    foreach:  # policy -> its dataset and env module (the spec in params/02_base_policies.yaml must name the same)
+    foreach:  # policy -> its dataset and env module (the spec in params/03_base_policies.yaml must name the same)
       lift-gmm: {data: lift_mh, env: manipulation}
       can-gmm: {data: can_mh, env: manipulation}
       square-gmm: {data: square_ph, env: manipulation}
@@ -89,9 +89,9 @@ stages:
       kitchen-partial-diffusion: {data: kitchen_partial, env: kitchen}
       kitchen-mixed-diffusion: {data: kitchen_mixed, env: kitchen}
     do:
-      cmd: python scripts/run_notebook.py notebooks/02_base_policies.py params/02_base_policies.yaml runs/${profile}/notebooks/02_base_policies_${key}.ipynb -p name ${key}
+      cmd: python scripts/run_notebook.py notebooks/03_base_policies.py params/03_base_policies.yaml runs/${profile}/notebooks/03_base_policies_${key}.ipynb -p name ${key}
       deps:
-        - notebooks/02_base_policies.py
+        - notebooks/03_base_policies.py
         - scripts/run_notebook.py
         - uarrl/policies
         - uarrl/experiments/base_policies.py
@@ -102,7 +102,7 @@ stages:
       params:
         - params/profile.yaml:
             - profile
-        - params/02_base_policies.yaml:
+        - params/03_base_policies.yaml:
             - policies.${key}
             - eval_episodes
             - eval_seed
@@ -112,19 +112,19 @@ stages:
       outs:
         - runs/${profile}/base_policies/${key}.pt
         - runs/${profile}/base_policies/${key}_rollouts.npz
-        - runs/${profile}/notebooks/02_base_policies_${key}.ipynb
+        - runs/${profile}/notebooks/03_base_policies_${key}.ipynb
         - figures/${profile}/base_policy_${key}.png:
             cache: false
       metrics:
         - results/${profile}/base_policies/${key}.json:
             cache: false
 
-  # notebook 03 once per family of tasks (params/03_uncertainty_calibration.yaml lists its base
+  # notebook 04 once per family of tasks (params/04_uncertainty_calibration.yaml lists its base
   # policies), so Franka Kitchen's runs do not wait for robosuite's base policies
   calibration_robosuite:
-    cmd: python scripts/run_notebook.py notebooks/03_uncertainty_calibration.py params/03_uncertainty_calibration.yaml runs/${profile}/notebooks/03_uncertainty_calibration_robosuite.ipynb -p family robosuite
+    cmd: python scripts/run_notebook.py notebooks/04_uncertainty_calibration.py params/04_uncertainty_calibration.yaml runs/${profile}/notebooks/04_uncertainty_calibration_robosuite.ipynb -p family robosuite
     deps:
-      - notebooks/03_uncertainty_calibration.py
+      - notebooks/04_uncertainty_calibration.py
       - scripts/run_notebook.py
       - uarrl/experiments/calibration.py
       - uarrl/uncertainty.py
@@ -154,9 +154,9 @@ stages:
     params:
       - params/profile.yaml:
           - profile
-      - params/03_uncertainty_calibration.yaml:
+      - params/04_uncertainty_calibration.yaml:
     outs:
-      - runs/${profile}/notebooks/03_uncertainty_calibration_robosuite.ipynb
+      - runs/${profile}/notebooks/04_uncertainty_calibration_robosuite.ipynb
       - figures/${profile}/base_policies_robosuite.png:
           cache: false
       - figures/${profile}/uncertainty_calibration_robosuite.png:
@@ -179,9 +179,9 @@ stages:
           cache: false
 
   calibration_kitchen:
-    cmd: python scripts/run_notebook.py notebooks/03_uncertainty_calibration.py params/03_uncertainty_calibration.yaml runs/${profile}/notebooks/03_uncertainty_calibration_kitchen.ipynb -p family kitchen
+    cmd: python scripts/run_notebook.py notebooks/04_uncertainty_calibration.py params/04_uncertainty_calibration.yaml runs/${profile}/notebooks/04_uncertainty_calibration_kitchen.ipynb -p family kitchen
     deps:
-      - notebooks/03_uncertainty_calibration.py
+      - notebooks/04_uncertainty_calibration.py
       - scripts/run_notebook.py
       - uarrl/experiments/calibration.py
       - uarrl/uncertainty.py
@@ -200,9 +200,9 @@ stages:
     params:
       - params/profile.yaml:
           - profile
-      - params/03_uncertainty_calibration.yaml:
+      - params/04_uncertainty_calibration.yaml:
     outs:
-      - runs/${profile}/notebooks/03_uncertainty_calibration_kitchen.ipynb
+      - runs/${profile}/notebooks/04_uncertainty_calibration_kitchen.ipynb
       - figures/${profile}/base_policies_kitchen.png:
           cache: false
       - figures/${profile}/uncertainty_calibration_kitchen.png:
@@ -265,9 +265,9 @@ stages:
       kitchen-mixed-diffusion_ours-distance: {base: kitchen-mixed-diffusion, method: ours-distance, condition: default}
       kitchen-mixed-diffusion_ours-ensemble: {base: kitchen-mixed-diffusion, method: ours-ensemble, condition: default}
     do:
-      cmd: python scripts/run_notebook.py notebooks/04_residual_rl.py params/04_residual_rl.yaml runs/${profile}/notebooks/04_${key}.ipynb -p base ${item.base} -p method ${item.method} -p condition ${item.condition}
+      cmd: python scripts/run_notebook.py notebooks/05_residual_rl.py params/05_residual_rl.yaml runs/${profile}/notebooks/05_${key}.ipynb -p base ${item.base} -p method ${item.method} -p condition ${item.condition}
       deps:
-        - notebooks/04_residual_rl.py
+        - notebooks/05_residual_rl.py
         - scripts/run_notebook.py
         # the whole package: a run imports most of it (uarrl.experiments.runs.package_imports); after an edit
         # of a module it does not import, finished runs resume from their checkpoints (code_version) at once
@@ -280,7 +280,7 @@ stages:
       params:
         - params/profile.yaml:
             - profile
-        - params/04_residual_rl.yaml:
+        - params/05_residual_rl.yaml:
             - seeds
             - total_steps.${item.base}
             - eval_every
@@ -299,7 +299,7 @@ stages:
             - device
             - profiles.${profile}
       outs:
-        - runs/${profile}/notebooks/04_${key}.ipynb
+        - runs/${profile}/notebooks/05_${key}.ipynb
         - results/${profile}/runs/${key}:
             cache: false
         - figures/${profile}/runs/${key}.png:
@@ -308,9 +308,9 @@ stages:
             cache: false
 
   critic_ablation:
-    cmd: python scripts/run_notebook.py notebooks/05_critic_ablation.py params/05_critic_ablation.yaml runs/${profile}/notebooks/05_critic_ablation.ipynb
+    cmd: python scripts/run_notebook.py notebooks/06_critic_ablation.py params/06_critic_ablation.yaml runs/${profile}/notebooks/06_critic_ablation.ipynb
     deps:
-      - notebooks/05_critic_ablation.py
+      - notebooks/06_critic_ablation.py
       - scripts/run_notebook.py
       - uarrl/plotting.py
       - uarrl/experiments/results.py
@@ -321,9 +321,9 @@ stages:
     params:
       - params/profile.yaml:
           - profile
-      - params/05_critic_ablation.yaml:
+      - params/06_critic_ablation.yaml:
     outs:
-      - runs/${profile}/notebooks/05_critic_ablation.ipynb
+      - runs/${profile}/notebooks/06_critic_ablation.ipynb
       - figures/${profile}/critic_ablation.png:
           cache: false
       - figures/${profile}/critic_ablation.pdf:

@@ -4,7 +4,7 @@ another commit.
     python benchmarks/bench_loop.py [--against main] [--modes alone pair] [--steps 11000] \
         [--sac utd_ratio=8 ...] [--out results/benchmarks/loop.json]
 
-Each measured run is Algorithm 1 as notebook 04 runs it (:func:`uarrl.algorithm.learn` with the
+Each measured run is Algorithm 1 as notebook 05 runs it (:func:`uarrl.algorithm.learn` with the
 parts of :func:`uarrl.experiments.runs.method_parts`): the paper profile's ``lift-gmm`` base
 (GMM-RNN 2x400), distance to data on its training states, the calibrated U, SAC 256x256 at batch
 256 and one update per env step, evaluation every 1e4 steps over 20 episodes, checkpoints every
@@ -19,7 +19,7 @@ the defaults (11000 steps) that window holds exactly one evaluation and one chec
 steps, as a long run does. Modes: ``alone`` (one run, started with every core as torch threads,
 as a run outside a worker pool is; a tree whose ``learn`` picks its own thread count, as
 ``RunConfig.threads`` does, keeps it) and ``pair`` (two seeds side by side, one thread each, as
-notebook 04 runs a cell). Per-core figures divide steps by the CPU time the process used (user
+notebook 05 runs a cell). Per-core figures divide steps by the CPU time the process used (user
 + system, all threads) in the window.
 
 Needs the paper profile's Lift demonstrations, ``lift-gmm`` and its calibration (README: the

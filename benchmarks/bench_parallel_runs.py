@@ -10,7 +10,7 @@ hour as JSON:
 * ``sequential-1``: one after the other, 1 torch thread;
 * ``sequential-all``: one after the other, every core as torch threads;
 * ``parallel``: ``uarrl.experiments.runs.run_experiments`` with one worker process per core,
-  1 torch thread each (what notebook 04 does).
+  1 torch thread each (what notebook 05 does).
 
 Needs the base policy and calibration of ``--profile`` (``dvc repro calibration_robosuite``) and an
 otherwise idle machine. Checkpoints and records go to a temporary folder.

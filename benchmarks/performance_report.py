@@ -45,7 +45,7 @@ def loop_section() -> str:
                        f"**{rows[0]['steps_per_cpu_s'] / r['steps_per_cpu_s']:.2f}x** env steps per CPU-second")
     out += ["", "How to read it: `alone` is one run started with both cores as torch threads (the old code used "
             "them, burning about 1.7 cores; the new one takes `RunConfig.threads` = 1), `pair` two seeds side by "
-            "side with one thread each, as notebook 04 runs a cell. Per CPU-second the lone run doubled: the "
+            "side with one thread each, as notebook 05 runs a cell. Per CPU-second the lone run doubled: the "
             "second thread bought nothing inside the loop (the old code's update took longer on two threads "
             "alone than on one thread in the pair), and the base action, now on ATen's LSTM kernel, halved. In "
             "the pair the gain is only the base action and the malloc setting: what is left is the SAC update, "

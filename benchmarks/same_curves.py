@@ -7,7 +7,7 @@ For a change that alters floating-point order (a kernel, a thread count), the sa
 gives the same records, so "numbers did not move" becomes "the learning curves are the same
 distribution". Each tree (this checkout, and ``--against`` checked out into a temporary worktree,
 as ``bench_loop.py`` does) runs the seeds through :func:`uarrl.experiments.runs.run_experiments`,
-as notebook 04 does, two side by side, in a child process whose ``uarrl`` is that tree's (both
+as notebook 05 does, two side by side, in a child process whose ``uarrl`` is that tree's (both
 trees at once: timing is not the point here). The
 runs read the demonstrations, base policy and calibration of ``--root`` and write only into a
 temporary layout; their CSVs are copied to ``--out/<commit>/``.

@@ -2,6 +2,7 @@
 # jupyter:
 #   jupytext:
 #     formats: py:percent
+#     notebook_metadata_filter: -jupytext.text_representation
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -36,8 +37,10 @@ eval_episodes = 50
 hidden = 64  # residual actor and critic width (the paper's robosuite networks are 256)
 seed = 0
 device = "auto"
-figures_dir = "../figures"
-results_path = "../results/quickstart.json"
+# an interactive run writes to a scratch folder; the pipeline (params/00_quickstart.yaml) to the committed
+# figures/ and results/
+figures_dir = "../runs/scratch/figures"
+results_path = "../runs/scratch/quickstart.json"
 
 # %%
 import json
@@ -51,7 +54,7 @@ import seaborn as sns
 import torch
 
 from uarrl.agent import SACConfig
-from uarrl.algorithm import RunConfig, evaluate, executed_action, run
+from uarrl.algorithm import RunConfig, evaluate, play_episode, run
 from uarrl.gating import UncertaintyGate
 from uarrl.envs import make, make_demonstrations
 from uarrl.envs.point_gap import draw
@@ -78,24 +81,18 @@ figures.mkdir(parents=True, exist_ok=True)
 seed_everything(seed)
 
 
-def rollouts(policy_fn, n=40, seed=0):
-    """Trajectories of a policy acting on the environment (for the pictures only)."""
-    env, paths = make("point-gap"), []
-    for i in range(n):
-        obs, _ = env.reset(seed=10_000 + seed * 1000 + i)
-        path, done = [obs], False
-        while not done:
-            obs, _, terminated, truncated, info = env.step(policy_fn(obs))
-            path.append(obs)
-            done = terminated or truncated
-        paths.append((np.array(path), info["success"]))
-    return paths
+def rollouts(agent=None, switch=None, n=40):
+    """Episodes of the base policy (with the learner where ``switch`` lets it act), with their states: the
+    library's episode loop (the one evaluations use), for the pictures."""
+    env = make("point-gap")
+    return [play_episode(env, base, agent, switch, total_steps, seed=10_000 + seed * 1000 + i, record_obs=True)
+            for i in range(n)]
 
 
-def plot_paths(ax, paths, title):
+def plot_paths(ax, episodes, title):
     draw(ax)
-    for path, success in paths:
-        ax.plot(*path.T, color="tab:green" if success else "tab:red", lw=0.8, alpha=0.7)
+    for episode in episodes:
+        ax.plot(*episode["obs"].T, color="tab:green" if episode["success"] else "tab:red", lw=0.8, alpha=0.7)
     ax.set_title(title)
 
 
@@ -121,7 +118,7 @@ for ep in np.unique(demos["episode"]):
 axes[0].set_title("demonstrations")
 axes[1].plot(bc_losses)
 axes[1].set(title="behaviour cloning", xlabel="gradient step", ylabel="negative log-likelihood")
-plot_paths(axes[2], rollouts(lambda o: base.act(o[None])[0], seed=seed),
+plot_paths(axes[2], rollouts(),
            f"base policy rollouts (success {base_eval['success_rate']:.2f})")
 fig.tight_layout()
 fig.savefig(figures / "quickstart_base_policy.png", dpi=120)
@@ -134,7 +131,9 @@ fig.savefig(figures / "quickstart_base_policy.png", dpi=120)
 # $U_d(s) = \min_{d \in D} \lVert s - d \rVert_2$ on states normalised by the dataset's own
 # statistics. We calibrate the initial threshold $U$ as the 95 % quantile of $U_d$ over held-out
 # demonstration states: the gate starts open on the least familiar 5 % of typical states and
-# on everything farther away.
+# on everything farther away. (The pipeline, notebook 04, takes the quantile over the states of the base
+# policy's *successful rollouts* instead, where a robot's base policy may leave its few demonstrations; here
+# the base policy succeeds from the very states the demonstrations cover, so held-out demonstrations do.)
 
 # %%
 metric = DistanceToData(demos["obs"])
@@ -195,10 +194,8 @@ fig.savefig(figures / "quickstart_learning_curve.png", dpi=120)
 
 # %%
 fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
-plot_paths(axes[0], rollouts(lambda o: base.act(o[None])[0], seed=seed), "base policy")
-gated = UncertaintyGate(metric, schedule)  # Eq. 5 with tau at the last step
-plot_paths(axes[1], rollouts(lambda o: executed_action(agent, gated, o, base.act(o[None])[0], total_steps, True)[0],
-                             seed=seed),
+plot_paths(axes[0], rollouts(), "base policy")
+plot_paths(axes[1], rollouts(agent, UncertaintyGate(metric, schedule)),  # Eq. 5 with tau at the last step
            f"base + residual after {total_steps} steps")
 fig.tight_layout()
 fig.savefig(figures / "quickstart_rollouts.png", dpi=120)
@@ -216,3 +213,15 @@ Path(results_path).parent.mkdir(parents=True, exist_ok=True)
 Path(results_path).write_text(json.dumps(result, indent=2) + "\n")
 print(f"base {result['base_success_rate']:.2f} -> {result['final_success_rate']:.2f} "
       f"after {total_steps} steps ({minutes:.1f} min)")
+
+# %% [markdown]
+# ## Summary
+# A stochastic base policy cloned from demonstrations succeeds where the demonstrations went and fails
+# where they did not; distance to the demonstration states (Eq. 3) marks those places, and the gate (Eq. 5) lets
+# the residual act only there, on more states as tau decays (Eq. 6). The critic scores the executed action
+# a_b + a_r (Eq. 8), so it sees the base policy's sampled action.
+#
+# ## Exercises
+# 1. Set `quantile` to 0.5 and then 0.99: how does the orange region of the uncertainty figure change, and what happens to the dip of the learning curve?
+# 2. Halve `decay_rate`: what happens to the share of base actions, and does success rise sooner or later?
+# 3. Start the demonstrations from the whole wall (`make_demonstrations(num_demos, seed=seed, start_y_range=0.9)`): does the base policy still leave room for the residual?

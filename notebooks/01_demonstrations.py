@@ -2,6 +2,7 @@
 # jupyter:
 #   jupytext:
 #     formats: py:percent
+#     notebook_metadata_filter: -jupytext.text_representation
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -119,3 +120,13 @@ fig.savefig(figures / f"demonstrations_{task}.png", dpi=110)
 
 # %%
 (results / f"demonstrations_{task}.json").write_text(json.dumps(summaries, indent=2) + "\n")
+
+# %% [markdown]
+# ## Summary
+# The PH dataset is one consistent operator; the MH dataset mixes six operators of three skill levels, so
+# its trajectories, lengths and actions spread wider and come in several modes. Both are robomimic's HDF5 layout
+# and read back with the loader that reads robomimic's own files.
+#
+# ## Exercises
+# 1. Generate Can with `num_mh` 60: how do the episode lengths per operator compare with the 300-demonstration dataset?
+# 2. Load a real robomimic `low_dim.hdf5` with `uarrl.datasets.load_robomimic` (if you have one) and draw the same trajectory figure: where do the scripted operators differ from people?

@@ -2,6 +2,7 @@
 # jupyter:
 #   jupytext:
 #     formats: py:percent
+#     notebook_metadata_filter: -jupytext.text_representation
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -81,3 +82,13 @@ table["label"] = table["cell"].map({**{c: l for l, c in strategies.items()}, **r
 with atomic_path(layout.results / "threshold_ablations.csv") as tmp:
     table.to_csv(tmp, index=False)
 table
+
+# %% [markdown]
+# ## Summary
+# How tau decays decides how much of the state space the residual may act on: to 0 hands the policy over to
+# the residual in the end, a minimum keeps the base policy in its most certain states, a constant keeps the residual
+# near the base policy's performance. The decay rate trades early dips against slow convergence.
+#
+# ## Exercises
+# 1. Read the share of base actions of the `tau-minimum` cell: when does it stop falling, and at which tau?
+# 2. Halve the decay rate of the default cell (`decay_scale: 0.5` as a new condition): what happens to the share of base actions and to the dip?

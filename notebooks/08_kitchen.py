@@ -2,6 +2,7 @@
 # jupyter:
 #   jupytext:
 #     formats: py:percent
+#     notebook_metadata_filter: -jupytext.text_representation
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -13,9 +14,9 @@
 #
 # On Franka Kitchen the paper reports the normalized reward, the share of the four sub-tasks
 # an episode completes (D4RL's score; all four at once is rare). Curves are the mean over seeds
-# with a 95% band, from the run records of notebook 04 (`results/<profile>/runs/`, or the folders
+# with a 95% band, from the run records of notebook 05 (`results/<profile>/runs/`, or the folders
 # `records` names: the paper-profile records in git redraw its figures without the runs); the dashed
-# line is the base policy alone (notebook 02, its own evaluation episodes), the dotted one the
+# line is the base policy alone (notebook 03, its own evaluation episodes), the dotted one the
 # paper's base policy (0.69 on Kitchen Complete).
 #
 # * **Kitchen Complete** (Fig. 4): in the paper ours reaches ~1.0 by 6-7e5 of its 9e5 steps with
@@ -32,7 +33,7 @@
 complete_panels = {"Kitchen Complete": {"ours (distance)": "kitchen-complete-diffusion_ours-distance"}}
 ablation_panels = {"Kitchen Partial": {"ours (distance)": "kitchen-partial-diffusion_ours-distance"}}
 target_score = 0.95  # report how many seeds reach this normalized reward
-records = None  # None: the run folders of notebook 04; or folders (under root) of records copied out of them
+records = None  # None: the run folders of notebook 05; or folders (under root) of records copied out of them
 profile = "quick"
 root = ".."
 
@@ -89,3 +90,13 @@ table = summarize(frame, target_score, y="score").assign(label=lambda t: t["cell
 with atomic_path(layout.results / "kitchen_summary.csv") as tmp:
     table.to_csv(tmp, index=False)
 table
+
+# %% [markdown]
+# ## Summary
+# On Kitchen Complete the demonstrations are clean, and both metrics should lift the base policy; on Partial and
+# Mixed the base learns from play, so where it is certain it need not be right: there ensemble variance should beat
+# distance to data.
+#
+# ## Exercises
+# 1. On Kitchen Partial, compare the share of base actions of the two metrics: which one leaves the base policy acting more?
+# 2. Redraw the figures from the paper-profile records in git (`-p records ...`): how far from the paper's 6-7e5 steps do those runs reach?

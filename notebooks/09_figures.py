@@ -2,6 +2,7 @@
 # jupyter:
 #   jupytext:
 #     formats: py:percent
+#     notebook_metadata_filter: -jupytext.text_representation
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -12,7 +13,7 @@
 # # The paper's main comparison: GMM base policies on Lift, Can and Square (Fig. 3)
 #
 # Success rate vs environment steps for every method run on the GMM-RNN base policies, mean
-# over seeds with a 95% band, from the run records of notebook 04 (`results/<profile>/runs/`).
+# over seeds with a 95% band, from the run records of notebook 05 (`results/<profile>/runs/`).
 # In the paper ours with distance to data dips early, then reaches ~1.0 on Lift by 2.5e5 steps
 # and on Can by ~8e5 and ~0.75 on Square by 1.75e6, while residual RL without the gate (RPL)
 # collapses on Lift before it recovers, and IBRL is the strongest baseline on Lift. Policy
@@ -20,7 +21,7 @@
 # (its records also hold `learner_success_rate`, the residual always on). The figure is stamped with the profile and budget it
 # was drawn from: the quick profile shows only the first minutes of learning.
 #
-# Notebook 05 draws the critic ablation and notebook 07 the threshold ablations.
+# Notebook 06 draws the critic ablation and notebook 07 the threshold ablations.
 
 # %% tags=["parameters"]
 panels = {"Lift (MH)": {"ours (distance)": "lift-gmm_ours-distance", "RPL": "lift-gmm_rpl"}}  # title -> {label: cell}
@@ -67,3 +68,12 @@ table = summarize(frame, target_success).assign(label=lambda t: t["cell"].map(la
 with atomic_path(layout.results / "summary.csv") as tmp:
     table.to_csv(tmp, index=False)
 table
+
+# %% [markdown]
+# ## Summary
+# Every method on every GMM and diffusion base, from the same run records and stamped with its budget: the
+# quick profile shows only the first minutes of learning, the paper profile the paper's budgets.
+#
+# ## Exercises
+# 1. Which method is ahead at the end of the quick profile on Lift, and is the difference larger than the seeds' band?
+# 2. Add a panel for another base (a key of `panels`) and redraw: which cells must exist first?

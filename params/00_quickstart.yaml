@@ -9,3 +9,5 @@ eval_episodes: 50
 hidden: 64
 seed: 0
 device: auto
+figures_dir: ../figures  # the pipeline's outputs (an interactive run of the notebook writes to runs/scratch/)
+results_path: ../results/quickstart.json

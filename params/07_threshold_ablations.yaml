@@ -1,4 +1,4 @@
-# Parameters of notebooks/07_threshold_ablations.py: the run cells (notebook 04) compared.
+# Parameters of notebooks/07_threshold_ablations.py: the run cells (notebook 05) compared.
 strategies:
   exponential to 0: lift-gmm_ours-distance
   exponential to 0.25 U: lift-gmm_ours-distance_tau-minimum

@@ -9,7 +9,7 @@ env steps), since a run writes its CSV only when it ends. Records of an earlier 
 on another base policy file, are named and left out; those of other learning code are marked.
 ``--out`` also writes the records of each seed found to ``DIR/<run_id>.csv`` and the table of
 steps to the target to ``DIR/<cell>_steps_to_target.csv`` (one folder can gather the cells of an
-ablation). The cell's settings come from params/04_residual_rl.yaml, with the ``-p`` overrides
+ablation). The cell's settings come from params/05_residual_rl.yaml, with the ``-p`` overrides
 the cell's notebook was run with (as ``scripts/run_notebook.py`` takes them: ``-p seeds "[0, 1]"``).
 """
 
@@ -42,7 +42,7 @@ if __name__ == "__main__":
                         help="a parameter the cell was run with, as run_notebook.py's -p")
     args = parser.parse_args()
     overrides = ([["profile", args.profile]] if args.profile else []) + args.p
-    params = load_params(ROOT / "params/04_residual_rl.yaml", overrides, ROOT / "params/profile.yaml")
+    params = load_params(ROOT / "params/05_residual_rl.yaml", overrides, ROOT / "params/profile.yaml")
     layout = Layout(params["profile"], args.root)
     frames = []
     for spec in cell_specs(args.base, args.method, args.condition, params):

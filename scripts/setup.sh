@@ -10,4 +10,7 @@ command -v "$PYTHON" >/dev/null || PYTHON=python3
 .venv/bin/pip install --quiet --disable-pip-version-check -r environment.lock
 .venv/bin/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 .venv/bin/python -m ipykernel install --sys-prefix --name python3 >/dev/null
+# JupyterLab of this environment opens a .py file as a notebook on a double click (jupytext's documented setting,
+# written to the environment's settings overrides, not the user's): the notebooks are py:percent files
+.venv/bin/jupytext-config --settings-file .venv/share/jupyter/lab/settings/overrides.json set-default-viewer python
 echo "uarrl installed in .venv ($(.venv/bin/python -c 'import torch; print("torch", torch.__version__)'))"

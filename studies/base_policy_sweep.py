@@ -6,7 +6,7 @@
 Trains one spec (uarrl.experiments.base_policies) and every ``--every`` steps evaluates the policy
 over ``--episodes`` seeded episodes in 2 worker processes, printing success and its 95% interval
 (Franka Kitchen tasks also the normalized reward, completed sub-tasks / 4, with its bootstrap interval).
-Used to choose the steps and data in params/02_base_policies.yaml. Reads the datasets of a profile's
+Used to choose the steps and data in params/03_base_policies.yaml. Reads the datasets of a profile's
 data folder (default the paper profile's: `dvc repro demonstrations` with profile paper).
 """
 

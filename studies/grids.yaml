@@ -1,5 +1,5 @@
 # Learner studies (issue 36): `python studies/run_study.py <grid>`. Each grid runs every method x setting x
-# seed on one base policy of the paper profile; a setting is a notebook-04 condition (RunSpec fields, `sac`
+# seed on one base policy of the paper profile; a setting is a notebook-05 condition (RunSpec fields, `sac`
 # overriding SACConfig). Records: results/paper/studies/<grid>/records/; summary: studies/summarize.py <grid>.
 h1-noise:
   about: >-

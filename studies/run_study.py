@@ -4,7 +4,7 @@
         [--workers 2] [--root .]
 
 The runs use the paper profile's demonstrations, base policy and calibration under ``--root``
-(`dvc repro` with profile paper, or notebooks 01-03 on the base) and notebook 04's paper-profile
+(`dvc repro` with profile paper, or notebooks 01, 03 and 04 on the base) and notebook 05's paper-profile
 settings (decay rate, the baselines'), two side by side on one thread each. They checkpoint into
 ``runs/paper/studies/<grid>/`` and resume from there (a longer ``--steps`` continues them); each
 writes ``results/paper/studies/<grid>/records/<cell>/<run_id>.csv``, its settings as ``.json`` and the
@@ -50,7 +50,7 @@ def main() -> None:
     args = parser.parse_args()
     grid = load_grid(HERE / "grids.yaml", args.grid)
     code = HERE.parent
-    params = load_params(code / "params/04_residual_rl.yaml", [["profile", "paper"]], code / "params/profile.yaml")
+    params = load_params(code / "params/05_residual_rl.yaml", [["profile", "paper"]], code / "params/profile.yaml")
     specs = study_specs(grid, params, args.seeds, args.steps, args.only)
     layout = Layout("paper", args.root, study=args.grid)
     print(f"{len(specs)} runs of {args.grid}:", " ".join(s.run_id for s in specs), flush=True)

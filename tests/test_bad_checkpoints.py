@@ -72,7 +72,7 @@ CASES = [
     ("a truncated calibration JSON", lambda tmp: calibration(tmp, '{"U": {"distance": 0.'), ValueError,
      r"c.json is not a calibration file \(JSONDecodeError"),
     ("a calibrated U of \"2.5x\"", lambda tmp: calibration(tmp, '{"U": {"distance": "2.5x"}}'), ValueError,
-     r"c.json: U of 'distance' must be a number >= 0, got '2.5x'; rerun notebook 03"),
+     r"c.json: U of 'distance' must be a number >= 0, got '2.5x'; rerun notebook 04"),
     ("a calibrated U of NaN", lambda tmp: calibration(tmp, '{"U": {"distance": NaN}}'), ValueError,
      r"c.json: U of 'distance' must be a number >= 0, got nan"),
     ("a negative calibrated U", lambda tmp: calibration(tmp, '{"U": {"distance": -1}}'), ValueError,

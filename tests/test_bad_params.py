@@ -43,9 +43,9 @@ CASES = [
     ("RunSpec(U=nan)", lambda tmp: RunSpec(base="lift-gmm", U=NAN), r"RunSpec.U must be a number in \[0, inf\)"),
     ("RunSpec(decay_rate=-5)", lambda tmp: RunSpec(base="lift-gmm", decay_rate=-5), r"RunSpec.decay_rate"),
     ("RunSpec(total_steps=0)", lambda tmp: RunSpec(base="lift-gmm", total_steps=0), r"RunSpec.total_steps"),
-    ("notebook 04 with seeds: []", lambda tmp: cell_specs("lift-gmm", "ours-distance", "default", SETTINGS),
+    ("notebook 05 with seeds: []", lambda tmp: cell_specs("lift-gmm", "ours-distance", "default", SETTINGS),
      r"seeds of lift-gmm ours default must be a non-empty list of distinct integers, got \[\]"),
-    ("notebook 04 with seeds: [0, 0]",
+    ("notebook 05 with seeds: [0, 0]",
      lambda tmp: cell_specs("lift-gmm", "ours-distance", "default", {**SETTINGS, "seeds": [0, 0]}),
      r"distinct integers, got \[0, 0\]"),
 ]

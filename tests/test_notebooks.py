@@ -1,7 +1,8 @@
 """The quickstart notebook under papermill with tiny parameters; bad params fail with one message;
 the figure notebook refuses broken run records.
 
-The pipeline notebooks (01-09) run in tests/test_pipeline.py under `dvc repro` with the smoke profile."""
+The pipeline notebooks (01-09) run in tests/test_pipeline.py under `dvc repro` with the smoke profile; each
+notebook saved as JupyterLab saves it keeps its source."""
 
 import json
 import os
@@ -130,8 +131,8 @@ def test_every_cell_and_condition_of_the_params_builds_valid_run_specs(profile):
     from uarrl.baselines.ibrl import IBRLConfig
     from uarrl.experiments.runs import cell_specs
 
-    settings = load_runner().load_params(ROOT / "params/04_residual_rl.yaml", [["profile", profile]],
-                                         ROOT / "params/profile.yaml")  # notebook 04's parameters, as it reads them
+    settings = load_runner().load_params(ROOT / "params/05_residual_rl.yaml", [["profile", profile]],
+                                         ROOT / "params/profile.yaml")  # notebook 05's parameters, as it reads them
     cells = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["runs"]["foreach"].values()
     built = 0
     for cell in cells:
@@ -160,9 +161,9 @@ def test_the_run_cells_track_every_value_of_their_params_file():
     from uarrl.experiments.layout import PROFILES
 
     stage = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["runs"]["do"]
-    tracked = next(entry["params/04_residual_rl.yaml"] for entry in stage["params"]
-                   if "params/04_residual_rl.yaml" in entry)
-    params = yaml.safe_load((ROOT / "params/04_residual_rl.yaml").read_text())
+    tracked = next(entry["params/05_residual_rl.yaml"] for entry in stage["params"]
+                   if "params/05_residual_rl.yaml" in entry)
+    params = yaml.safe_load((ROOT / "params/05_residual_rl.yaml").read_text())
     assert sorted({key.split(".")[0] for key in tracked}) == sorted(params)
     assert {"total_steps.${item.base}", "decay_rate.${item.base}", "conditions.${item.condition}",
             "profiles.${profile}"} <= set(tracked)
@@ -190,3 +191,33 @@ def test_figure_notebook_refuses_broken_records(tmp_path, damage, message):
     assert result.returncode != 0
     assert message in result.stderr and "can-gmm_rpl_s0.csv" in result.stderr
     assert not (tmp_path / "figures").exists()  # nothing drawn from broken records
+
+
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.py"))
+
+
+def test_the_notebooks_are_numbered_00_to_09_once_each():
+    assert [p.name[:2] for p in NOTEBOOKS] == [f"{i:02d}" for i in range(10)]
+    assert sorted(p.stem for p in (ROOT / "params").glob("0*.yaml")) == [p.stem for p in NOTEBOOKS]
+
+
+@pytest.mark.parametrize("notebook", NOTEBOOKS, ids=lambda p: p.name)
+def test_saving_a_notebook_in_jupyterlab_leaves_its_source_as_it_was(notebook, tmp_path):
+    """JupyterLab saves through jupytext's contents manager: a plain save must not rewrite the header."""
+    from jupyter_server.services.contents.largefilemanager import LargeFileManager
+    from jupytext.sync_contentsmanager import build_sync_jupytext_contents_manager_class
+
+    copy = tmp_path / notebook.name
+    copy.write_bytes(notebook.read_bytes())
+    manager = build_sync_jupytext_contents_manager_class(LargeFileManager)(root_dir=str(tmp_path))
+    model = manager.get(notebook.name)
+    assert model["type"] == "notebook" and len(model["content"].cells) > 3  # opened as a notebook, not as text
+    manager.save(model, notebook.name)
+    assert copy.read_text() == notebook.read_text()
+
+
+def test_jupyterlab_of_this_environment_opens_py_files_as_notebooks():
+    overrides = Path(sys.prefix) / "share/jupyter/lab/settings/overrides.json"
+    assert overrides.is_file(), f"no {overrides}: scripts/setup.sh writes it (jupytext-config set-default-viewer)"
+    viewers = json.loads(overrides.read_text())["@jupyterlab/docmanager-extension:plugin"]["defaultViewers"]
+    assert viewers["python"] == "Jupytext Notebook"

@@ -13,7 +13,7 @@ Policy Model", 2024), with the settings the paper's Appendix D sweeps.
   ``learner_score``, the normalized reward) and, as every method here is evaluated, the success rate
   under the same switch as in training (``success_rate``, the figures' curves).
 
-Appendix D's grid (alpha and H per task) is in ``params/04_residual_rl.yaml`` (``policy_decorator``).
+Appendix D's grid (alpha and H per task) is in ``params/05_residual_rl.yaml`` (``policy_decorator``).
 """
 
 from __future__ import annotations

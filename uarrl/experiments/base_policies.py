@@ -4,7 +4,7 @@ The paper starts residual learning from imitation policies of moderate success (
 0.80, Can-MH 0.40, Square-PH 0.55; diffusion Can-MH 0.65, Square-MH 0.19; MLP Lift about
 0.7), so a spec fixes everything that sets a policy's strength: the dataset (``ph``/``mh``),
 an optional robomimic filter key and a seeded subset of ``num_demos`` demonstrations, the
-number of behaviour-cloning steps and the network. ``params/02_base_policies.yaml`` holds the
+number of behaviour-cloning steps and the network. ``params/03_base_policies.yaml`` holds the
 specs used for the results.
 
 Franka Kitchen policies (tasks ``kitchen-complete``, ``kitchen-partial``, ``kitchen-mixed``)
@@ -163,7 +163,7 @@ def base_training_data(policy: BasePolicy, data_dir: str | Path = "data") -> dic
     if have != want:
         raise ValueError(f"{path} is not the dataset this {spec.task} {spec.kind} base policy was trained on "
                          f"(SHA-256 {have[:12]}, trained on {want[:12]}): restore that file, or "
-                         "retrain the base policy on this one (notebook 02, `dvc repro`)")
+                         "retrain the base policy on this one (notebook 03, `dvc repro`)")
     return load_training_data(spec, data_dir)
 
 

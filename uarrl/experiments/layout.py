@@ -5,11 +5,11 @@ Every pipeline stage reads and writes under its profile's folders, so the ``quic
 
     data/<profile>/<task>_<ph|mh>.hdf5            demonstrations (notebook 01)
     data/<profile>/kitchen_<complete|partial|mixed>.hdf5   Franka Kitchen datasets (01_kitchen)
-    runs/<profile>/base_policies/<name>.pt        base policies (notebook 02)
-    runs/<profile>/rl/<run_id>.pt                 residual-RL checkpoints (notebook 04)
+    runs/<profile>/base_policies/<name>.pt        base policies (notebook 03)
+    runs/<profile>/rl/<run_id>.pt                 residual-RL checkpoints (notebook 05)
     runs/<profile>/studies/<study>/<run_id>.pt    a learner study's checkpoints (studies/run_study.py)
     runs/<profile>/notebooks/*.ipynb              executed notebooks
-    results/<profile>/calibration/<name>.json     U per metric of a base policy (notebook 03)
+    results/<profile>/calibration/<name>.json     U per metric of a base policy (notebook 04)
     results/<profile>/studies/<study>/records/<cell>/  a learner study's run records, committed
     results/<profile>/...                         small tables, committed
     figures/<profile>/...                         figures, committed

@@ -1,8 +1,8 @@
 """Residual-RL runs of the paper's experiments: (task, base policy, method, metric, seed, budget).
 
-A run loads a base policy trained by notebook 02 (``runs/<profile>/base_policies/<base>.pt``),
+A run loads a base policy trained by notebook 03 (``runs/<profile>/base_policies/<base>.pt``),
 builds its uncertainty metric on exactly that policy's training data, starts tau at the U
-calibrated by notebook 03 (``results/<profile>/calibration/<base>.json``) unless the spec sets one, and
+calibrated by notebook 04 (``results/<profile>/calibration/<base>.json``) unless the spec sets one, and
 runs Algorithm 1 (:func:`uarrl.algorithm.run`) with a checkpoint, so an interrupted run resumes.
 Its evaluation records become one tidy CSV with :data:`COLUMNS` first, in the folder of its
 *cell* (base, method, condition), one file per seed: ``results/<profile>/runs/<cell>/<run_id>.csv``;
@@ -99,7 +99,7 @@ def split_method(label: str) -> tuple[str, str]:
 class RunSpec:
     """Everything that defines one run; ``sac`` overrides fields of :class:`SACConfig`."""
 
-    base: str  # a base policy of notebook 02, e.g. "lift-gmm"
+    base: str  # a base policy of notebook 03, e.g. "lift-gmm"
     method: str = "ours"
     metric: str = "distance"  # a gated method (ours): distance | ensemble (the others have none)
     condition: str = "default"  # the ablation setting this run belongs to
@@ -176,7 +176,7 @@ def own_section(method: str) -> str:
 
 def cell_specs(base: str, method: str, condition: str, settings: dict,
                only_seeds: list[int] | None = None) -> list[RunSpec]:
-    """The run specs (one per seed) of a cell, from notebook 04's parameters.
+    """The run specs (one per seed) of a cell, from notebook 05's parameters.
 
     ``settings`` holds :data:`CELL_SETTINGS`: ``total_steps`` and ``decay_rate`` map base policy
     names to values (a budget per task; a decay rate may also map metric names to values, as
@@ -244,12 +244,12 @@ def cell_specs(base: str, method: str, condition: str, settings: dict,
 
 
 def calibrated_threshold(calibration_path, metric: str) -> float:
-    """U of ``metric`` from a base policy's calibration (notebook 03), with a clear error if absent."""
+    """U of ``metric`` from a base policy's calibration (notebook 04), with a clear error if absent."""
     path = Path(calibration_path)
     if not path.is_file():
-        raise FileNotFoundError(f"no calibration file {path}; run notebook 03 (`dvc repro calibration_robosuite` or "
+        raise FileNotFoundError(f"no calibration file {path}; run notebook 04 (`dvc repro calibration_robosuite` or "
                                 "`calibration_kitchen`) or set U in the spec")
-    redo = "rerun notebook 03 (`dvc repro calibration_robosuite`) or set U in the spec"
+    redo = "rerun notebook 04 (`dvc repro calibration_robosuite`) or set U in the spec"
     try:
         table = json.loads(path.read_text())["U"]
     except (ValueError, KeyError, TypeError) as err:  # truncated, not JSON, no "U" mapping
@@ -304,8 +304,8 @@ def run_experiment(spec: RunSpec, layout: Layout, device: str = "auto", progress
     if not base_path.is_file():
         trained = sorted(p.stem for p in layout.base_policies.glob("*.pt"))
         raise FileNotFoundError(f"run {spec.run_id}: no base policy {spec.base!r} ({base_path} is missing); "
-                                f"trained here: {trained or 'none'}. Names come from params/02_base_policies.yaml; "
-                                "train it with notebook 02 (`dvc repro base_policies`)")
+                                f"trained here: {trained or 'none'}. Names come from params/03_base_policies.yaml; "
+                                "train it with notebook 03 (`dvc repro base_policies`)")
     base = load_policy(base_path)
     base_spec = BasePolicySpec(**base.metadata["spec"])
     task = base_spec.task

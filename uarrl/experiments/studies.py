@@ -1,7 +1,7 @@
 """Learner studies: a named grid of residual-learner settings, run on one base policy and read back.
 
 A grid (``studies/grids.yaml``) names a base policy, the methods, seeds, budget and evaluation,
-and its *settings*: each a condition of notebook 04 (overrides of RunSpec fields, ``sac`` merged
+and its *settings*: each a condition of notebook 05 (overrides of RunSpec fields, ``sac`` merged
 into the paper profile's). :func:`study_specs` turns it into run specs; the runs go through
 :func:`uarrl.experiments.runs.run_experiments` like every other run, under a
 :class:`~uarrl.experiments.layout.Layout` with ``study=<grid>``, so their records
@@ -50,7 +50,7 @@ def load_grid(path: str | Path, name: str) -> dict:
 
 def study_specs(grid: dict, params: dict, seeds: list[int] | None = None, steps: int | None = None,
                 only: list[str] | None = None) -> list[RunSpec]:
-    """The run specs of ``grid`` (every method x setting x seed) on notebook 04's ``params``
+    """The run specs of ``grid`` (every method x setting x seed) on notebook 05's ``params``
     (the paper profile's: the decay rate, the baselines' settings); ``seeds``, ``steps`` and
     ``only`` (setting names) narrow or lengthen it from the command line."""
     settings_ = grid["settings"]

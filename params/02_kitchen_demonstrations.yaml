@@ -1,4 +1,4 @@
-# Parameters of notebooks/01_kitchen_demonstrations.py: episodes per Franka Kitchen dataset.
+# Parameters of notebooks/02_kitchen_demonstrations.py: episodes per Franka Kitchen dataset.
 # Minari's D4RL kitchen sizes: complete 19 demonstrations; partial and mixed 621 episodes each.
 episodes: {complete: 19, partial: 621, mixed: 621}
 full_share: 0.25  # partial: the share of episodes performing the four targets in order

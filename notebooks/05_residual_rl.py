@@ -2,6 +2,7 @@
 # jupyter:
 #   jupytext:
 #     formats: py:percent
+#     notebook_metadata_filter: -jupytext.text_representation
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -16,7 +17,7 @@
 # * `ours-distance` / `ours-ensemble`: Algorithm 1. The residual SAC actor proposes $a_r$; the
 #   executed action is $a_b$ where the base policy is certain, $U(s) < \tau$, and
 #   $a_c = a_b + a_r$ elsewhere (Eq. 5), with $\tau = U e^{-\text{step}/\text{decay rate}}$
-#   (Eq. 6) starting at the $U$ notebook 03 calibrated. The critic learns $Q(s, a_c)$ (Eq. 8).
+#   (Eq. 6) starting at the $U$ notebook 04 calibrated. The critic learns $Q(s, a_c)$ (Eq. 8).
 # * `rpl`: residual RL with the same combined-action critic and no gate: $a_b + a_r$ always.
 # * `policy-decorator`: $a_b + \alpha a_r$ (residual bounded by $\alpha$), the residual applied
 #   with probability $\min(\text{step}/H, 1)$ (progressive exploration). Its curve is evaluated
@@ -32,11 +33,11 @@
 # only, Eq. 7), `tau-minimum`, `tau-constant`, `decay-fast`, `decay-slow`, `long` (the Lift
 # run to 0.95 success), `long-bounded` (the same with the residual bounded, $a_b + 0.1 a_r$)
 # or `short` (3 seeds x 2e4 steps: the Kitchen Complete run this machine allows).
-# The budgets come from the profile (`params/profile.yaml`) through `params/04_residual_rl.yaml`. Each seed writes `results/<profile>/runs/<cell>/<run_id>.csv`
+# The budgets come from the profile (`params/profile.yaml`) through `params/05_residual_rl.yaml`. Each seed writes `results/<profile>/runs/<cell>/<run_id>.csv`
 # and checkpoints to `runs/<profile>/rl/`, so an interrupted stage resumes where it stopped.
 
 # %% tags=["parameters"]
-base = "lift-gmm"  # a base policy of notebook 02
+base = "lift-gmm"  # a base policy of notebook 03
 method = "ours-distance"  # ours-distance | ours-ensemble | rpl | policy-decorator | ibrl | ibrl-rpl
 condition = "default"  # a key of `conditions`
 seeds = [0, 1]
@@ -116,3 +117,13 @@ table = steps_to_target(frame, target_success, y)
 with atomic_path(layout.runs / cell / "summary.csv") as tmp:
     table.to_csv(tmp, index=False)
 table
+
+# %% [markdown]
+# ## Summary
+# One cell is one method on one base policy, over several seeds: the curve, its band, the share of base actions
+# and the steps to the target success come from the same run records the figure notebooks read.
+#
+# ## Exercises
+# 1. Run the cell with `-p condition tau-constant`: how does the share of base actions differ from the default's?
+# 2. Run `rpl` beside `ours-distance` on the same base and budget: where does the gate make the difference, early or late?
+# 3. Add `sac: {residual_scale: 0.1}` to a condition (Policy Decorator's bound on ours): does the early dip shrink?

@@ -1,8 +1,8 @@
-# Parameters of notebooks/04_residual_rl.py; the cell (base, method, condition) comes from the
+# Parameters of notebooks/05_residual_rl.py; the cell (base, method, condition) comes from the
 # DVC foreach. Top-level values are the paper's budgets (docs/paper_notes.md: Lift 5e5, Can 1.1e6,
 # Square 1.75e6, Kitchen 9e5 env steps; 5 seeds; evaluation every 50k steps over 20 episodes) and
 # its decay rates (Table 3; it gives none for Kitchen partial and mixed, which take Kitchen
-# Complete's); `profiles` scales them down. U is always the calibrated one (notebook 03).
+# Complete's); `profiles` scales them down. U is always the calibrated one (notebook 04).
 seeds: [0, 1, 2, 3, 4]
 total_steps: {lift-gmm: 500000, can-gmm: 1100000, square-gmm: 1750000, lift-mlp: 500000, can-diffusion: 1000000,
               square-diffusion: 2400000, kitchen-complete-diffusion: 900000, kitchen-partial-diffusion: 900000,

@@ -2,6 +2,7 @@
 # jupyter:
 #   jupytext:
 #     formats: py:percent
+#     notebook_metadata_filter: -jupytext.text_representation
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -88,3 +89,13 @@ fig.savefig(figures / "demonstrations_kitchen.png", dpi=110)
 
 # %%
 (results / "demonstrations_kitchen.json").write_text(json.dumps(summaries, indent=2) + "\n")
+
+# %% [markdown]
+# ## Summary
+# The three Kitchen datasets differ in what the data covers: complete holds only the four targets in
+# order, partial is undirected play in which some episodes solve the task, mixed never holds all four. That is
+# what later separates distance to data from ensemble variance (notebook 08).
+#
+# ## Exercises
+# 1. Set `full_share` to 0.5: how many episodes of partial now complete all four sub-tasks?
+# 2. In the sub-task figure, which target does the mixed dataset complete least often, and what would a base policy trained on it do at that target?

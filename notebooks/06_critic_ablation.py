@@ -2,6 +2,7 @@
 # jupyter:
 #   jupytext:
 #     formats: py:percent
+#     notebook_metadata_filter: -jupytext.text_representation
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -23,7 +24,7 @@
 # with the GMM and about 0.68 vs 0.78 with the MLP after 5e5 steps.
 
 # %% tags=["parameters"]
-panels = {  # panel title -> {curve label: run cell of notebook 04}
+panels = {  # panel title -> {curve label: run cell of notebook 05}
     "GMM base (stochastic)": {"combined Q(s, a_b + a_r)": "lift-gmm_rpl",
                               "residual Q(s, a_r)": "lift-gmm_rpl_residual-critic"},
 }
@@ -59,3 +60,13 @@ table = summarize(frame, target_success).assign(critic=lambda t: t["cell"].map(l
 with atomic_path(layout.results / f"{name}.csv") as tmp:
     table.to_csv(tmp, index=False)
 table
+
+# %% [markdown]
+# ## Summary
+# With a stochastic base policy the residual-action critic Q(s, a_r) cannot see which a_b was sampled; the
+# combined-action critic Q(s, a_c) can. With a deterministic base the two see the same thing, so the gap should
+# close there.
+#
+# ## Exercises
+# 1. Which panel shows the larger gap between the two critics, and at what budget does it appear?
+# 2. Why would Q(s, a_r) work for the MLP base but not for the GMM? Write down what the critic must infer in each case.

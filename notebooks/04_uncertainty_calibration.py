@@ -2,6 +2,7 @@
 # jupyter:
 #   jupytext:
 #     formats: py:percent
+#     notebook_metadata_filter: -jupytext.text_representation
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -14,7 +15,7 @@
 # The method trusts the base action where its uncertainty is below the threshold,
 # $a_c = a_b$ if $U(s) < \tau$ else $a_b + a_r$ (Eq. 5), with $\tau = U \cdot e^{-t/\lambda}$
 # (Eq. 6). That is only sensible if $U(s)$ is high where the base policy goes wrong. This
-# notebook measures both metrics on the base policies of notebook 02:
+# notebook measures both metrics on the base policies of notebook 03:
 #
 # * **distance to data** (Eq. 3): $U_d(s) = \min_{d \in D} \lVert d - s \rVert$ on normalised
 #   states, $D$ the states the policy was trained on;
@@ -68,7 +69,7 @@ for folder in (figures, layout.calibrations):
 
 # %% [markdown]
 # ## 1. Where the base policies start
-# Notebook 02 trained and evaluated each base policy; here are all of them against the paper's
+# Notebook 03 trained and evaluated each base policy; here are all of them against the paper's
 # starting points (black; grey band +-0.15), with 95% intervals: success (Wilson), and for
 # Franka Kitchen the normalized reward (bootstrap), which is what the paper reports there.
 
@@ -171,7 +172,7 @@ fig.savefig(figures / f"uncertainty_calibration_{family}.png", dpi=100)
 
 # %% [markdown]
 # ## 4. U per task, beside the paper's
-# The runs of notebook 04 start tau at the calibrated U. The paper's values are only
+# The runs of notebook 05 start tau at the calibrated U. The paper's values are only
 # comparable in the authors' units (`distance-authors`, `ensemble-std`); they also depend on
 # the dataset (its size enters the authors' distance), so ours differ.
 
@@ -184,3 +185,13 @@ for name in policies:  # one file per base policy: its runs depend on it alone
     U = {m: float(t) for (n, m), (_, _, t, _) in measured.items() if n == name}
     with atomic_path(layout.calibration(name)) as tmp:
         Path(tmp).write_text(json.dumps({"quantile": quantile, "U": U}, indent=2) + "\n")
+
+# %% [markdown]
+# ## Summary
+# U(s) is useful only where it is high on the states of failed episodes: the AUROC says how well each metric
+# tells failures from successes, and U, the threshold's start, is a quantile of U over the successful episodes'
+# states.
+#
+# ## Exercises
+# 1. Set `quantile` to 0.5: by how much does U fall, and on what share of a successful episode's states would the gate start open?
+# 2. On which task does distance to data separate failures best, and does ensemble variance do better on the diffusion policies?

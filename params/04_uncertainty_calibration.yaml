@@ -1,4 +1,4 @@
-# Parameters of notebooks/03_uncertainty_calibration.py: the base policies of notebook 02 to
+# Parameters of notebooks/04_uncertainty_calibration.py: the base policies of notebook 03 to
 # calibrate, per family (the DVC stages calibration_robosuite and calibration_kitchen set
 # `family`), and the quantile of U(s) on successful episodes' states that sets U.
 family: robosuite

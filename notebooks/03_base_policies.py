@@ -2,6 +2,7 @@
 # jupyter:
 #   jupytext:
 #     formats: py:percent
+#     notebook_metadata_filter: -jupytext.text_representation
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -22,10 +23,10 @@
 # Can-MH 0.40, Square-PH 0.55; diffusion Can-MH 0.65, Square-MH 0.19; MLP Lift about 0.7;
 # diffusion on Franka Kitchen Complete a normalized reward (completed sub-tasks / 4) of 0.69.
 # What sets a policy's strength (dataset, filter key, number of demonstrations, steps) is a
-# spec in `params/02_base_policies.yaml`; the values there were chosen with
+# spec in `params/03_base_policies.yaml`; the values there were chosen with
 # `studies/base_policy_sweep.py` on evaluation seed 0, and the success here is measured on
 # other episodes (`eval_seed`). This notebook trains one policy (`name`); the pipeline runs it
-# once per policy, and notebook 03 gathers them into `results/base_policies.csv`.
+# once per policy, and notebook 04 gathers them into `results/base_policies.csv`.
 
 # %% tags=["parameters"]
 name = "lift-gmm"  # the policy to train: a key of `policies`
@@ -104,7 +105,7 @@ print(f"trained in {train_s:.0f} s on {policy.metadata['demos']} demonstrations 
 # The policy is played alone for `eval_episodes` seeded episodes in worker processes; an
 # ensemble acts with member 0, as the paper's authors executed member 0. GMM and diffusion
 # policies sample their actions: the residual learner sees exactly this stochastic behaviour.
-# The visited states are kept for the calibration of the uncertainty threshold (notebook 03).
+# The visited states are kept for the calibration of the uncertainty threshold (notebook 04).
 # On Franka Kitchen success means all four sub-tasks; the paper reports the normalized reward,
 # the mean share of sub-tasks completed, here with a bootstrap 95% interval.
 
@@ -164,3 +165,13 @@ fig.savefig(figures / f"base_policy_{name}.png", dpi=110)
 # %%
 with atomic_path(results / f"{name}.json") as tmp:
     Path(tmp).write_text(json.dumps(summary, indent=2) + "\n")
+
+# %% [markdown]
+# ## Summary
+# Each base policy is trained until its success sits near the paper's starting point, so the residual has the
+# room to improve the paper had; its success is measured on other episodes than the ones its spec was chosen on,
+# with a 95% interval.
+#
+# ## Exercises
+# 1. Train `lift-gmm` for half its steps (halve `steps` in its spec in `policies`): how far does success fall, and does the interval still overlap the paper's 0.80?
+# 2. Compare the GMM and the MLP on Lift: which one's rollouts spread more, and why does the critic ablation (notebook 06) need both?

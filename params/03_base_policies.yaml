@@ -1,4 +1,4 @@
-# Parameters of notebooks/02_base_policies.py (the policy `name` comes from the DVC foreach).
+# Parameters of notebooks/03_base_policies.py (the policy `name` comes from the DVC foreach).
 # One spec per base policy (uarrl.experiments.base_policies.BasePolicySpec): dataset ph/mh,
 # optional filter_key and num_demos, behaviour-cloning steps, ensemble size. Chosen with
 # studies/base_policy_sweep.py (evaluation seed 0) to start near the paper's base success;
@@ -10,7 +10,7 @@ policies:
   lift-mlp: {task: lift, kind: mlp, dataset: ph, filter_key: train, steps: 1500}
   can-diffusion: {task: can, kind: diffusion, dataset: mh, filter_key: train, steps: 7500, ensemble: 5}
   square-diffusion: {task: square, kind: diffusion, dataset: mh, filter_key: train, steps: 5000, ensemble: 5}
-  # Franka Kitchen: diffusion ensembles on the D4RL-like datasets of notebook 01_kitchen, trained as DPPO trains
+  # Franka Kitchen: diffusion ensembles on the D4RL-like datasets of notebook 02, trained as DPPO trains
   # its gym-suite (D4RL) diffusion policies: lr 1e-3 with a cosine decay to 1e-4. One member on Kitchen Complete:
   # 0.56 at 40k steps, against 0.475 at a constant 1e-3 and 0.24 at robomimic's 1e-4
   # (results/benchmarks/base_policy_sweep_kitchen-complete*.json)

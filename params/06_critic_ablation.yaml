@@ -1,4 +1,4 @@
-# Parameters of notebooks/05_critic_ablation.py: which run cells (notebook 04) form each panel.
+# Parameters of notebooks/06_critic_ablation.py: which run cells (notebook 05) form each panel.
 panels:
   GMM base (stochastic):
     combined Q(s, a_b + a_r): lift-gmm_rpl
