@@ -54,7 +54,8 @@ import seaborn as sns
 import torch
 
 from uarrl.agent import SACConfig
-from uarrl.algorithm import RunConfig, evaluate, play_episode, run
+from uarrl.algorithm import RunConfig, run
+from uarrl.episodes import evaluate, play_episode
 from uarrl.gating import UncertaintyGate
 from uarrl.envs import make, make_demonstrations
 from uarrl.envs.point_gap import draw

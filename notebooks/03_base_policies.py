@@ -54,7 +54,8 @@ import pandas as pd
 import seaborn as sns
 
 from uarrl.envs.kitchen import normalized_score
-from uarrl.evaluation import mean_interval, rollouts, save_rollouts, success_interval
+from uarrl.episodes import rollouts, save_rollouts
+from uarrl.evaluation import mean_interval, success_interval
 from uarrl.experiments.base_policies import (PAPER_BASE_SCORE, PAPER_BASE_SUCCESS, BasePolicySpec, dataset_label,
                                              train_base_policy)
 from uarrl.experiments.layout import Layout

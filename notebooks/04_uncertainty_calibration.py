@@ -49,7 +49,7 @@ import numpy as np
 import pandas as pd
 import seaborn as sns
 
-from uarrl.evaluation import load_rollouts
+from uarrl.episodes import load_rollouts
 from uarrl.experiments.base_policies import BasePolicySpec, base_training_data, held_out_demos
 from uarrl.experiments.calibration import (PAPER_U, along_episodes, make_metric, separation,
                                            threshold_from_rollouts)

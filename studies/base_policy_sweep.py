@@ -18,7 +18,8 @@ from pathlib import Path
 import torch
 
 from uarrl.envs.kitchen import normalized_score
-from uarrl.evaluation import mean_interval, rollouts, success_interval
+from uarrl.episodes import rollouts
+from uarrl.evaluation import mean_interval, success_interval
 from uarrl.experiments.base_policies import BasePolicySpec, train_base_policy
 
 p = argparse.ArgumentParser(description=__doc__.splitlines()[0])

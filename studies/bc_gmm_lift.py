@@ -11,7 +11,7 @@ import time
 
 import torch
 
-from uarrl.algorithm import evaluate
+from uarrl.episodes import evaluate
 from uarrl.datasets import load_robomimic
 from uarrl.envs import make
 from uarrl.policies import GMMRNNPolicy, train_bc

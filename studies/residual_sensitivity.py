@@ -25,7 +25,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from uarrl.algorithm import evaluate  # noqa: E402
+from uarrl.episodes import evaluate  # noqa: E402
 from uarrl.envs import make  # noqa: E402
 from uarrl.experiments.layout import Layout  # noqa: E402
 from uarrl.io import atomic_path  # noqa: E402
@@ -39,7 +39,7 @@ SIZES = (0.01, 0.03, 0.1)
 
 @dataclass
 class FixedResidual:
-    """An agent (as :func:`uarrl.algorithm.evaluate` takes one) whose residual is set, not learned:
+    """An agent (as :func:`uarrl.episodes.evaluate` takes one) whose residual is set, not learned:
     a constant ``bias`` on ``dims``, or Gaussian noise of std ``noise`` on every dimension."""
 
     kind: str  # "bias" | "noise"

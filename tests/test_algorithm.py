@@ -3,7 +3,8 @@ import pytest
 import torch
 
 from uarrl.agent import ResidualSAC, SACConfig
-from uarrl.algorithm import RunConfig, evaluate, run
+from uarrl.algorithm import RunConfig, run
+from uarrl.episodes import evaluate
 from uarrl.buffer import ReplayBuffer
 from uarrl.envs import make
 from uarrl.schedules import ExponentialDecay

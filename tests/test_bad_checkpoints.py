@@ -8,7 +8,8 @@ import pytest
 import torch
 
 from uarrl.agent import ResidualSAC, SACConfig
-from uarrl.algorithm import CheckpointInUse, RunConfig, checkpoint_lock, run
+from uarrl.algorithm import RunConfig, run
+from uarrl.checkpoints import CheckpointInUse, checkpoint_lock
 from uarrl.envs import make
 from uarrl.experiments.layout import Layout
 from uarrl.experiments.runs import RunSpec, calibrated_threshold, run_experiment

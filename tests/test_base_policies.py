@@ -6,7 +6,7 @@ from helpers import synthetic
 from uarrl.datasets import load_kitchen, write_robomimic
 from uarrl.datasets.generate_kitchen import generate_kitchen
 from uarrl.envs.kitchen import normalized_score
-from uarrl.evaluation import rollouts
+from uarrl.episodes import rollouts
 from uarrl.experiments.base_policies import (BasePolicySpec, file_sha256, held_out_demos, load_training_data,
                                              select_demos, train_base_policy)
 from uarrl.policies import Ensemble, GMMRNNPolicy, MLPPolicy, load_policy

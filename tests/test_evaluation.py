@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 import torch
 
-from uarrl.algorithm import episode_seed, evaluate, play_episode
+from uarrl.episodes import episode_seed, evaluate, play_episode
 from uarrl.envs import make
-from uarrl.evaluation import auroc, load_rollouts, mean_interval, rollouts, save_rollouts, success_interval
+from uarrl.episodes import load_rollouts, rollouts, save_rollouts
+from uarrl.evaluation import auroc, mean_interval, success_interval
 
 
 def test_wilson_interval_hand_value_and_edges():

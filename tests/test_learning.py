@@ -3,7 +3,8 @@
 import numpy as np
 
 from uarrl.agent import SACConfig
-from uarrl.algorithm import RunConfig, evaluate, run
+from uarrl.algorithm import RunConfig, run
+from uarrl.episodes import evaluate
 from uarrl.envs import make, make_demonstrations
 from uarrl.schedules import ExponentialDecay
 from uarrl.uncertainty import calibrate

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import torch
 
-from uarrl.algorithm import evaluate
+from uarrl.episodes import evaluate
 from uarrl.demonstrations import collect_demonstrations
 from uarrl.envs import PointGapDemonstrator, PointGapEnv, make
 from uarrl.envs.point_gap import GOAL, crosses_wall

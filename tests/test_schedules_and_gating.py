@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from uarrl.algorithm import executed_action
+from uarrl.episodes import executed_action
 from uarrl.gating import UncertaintyGate
 from uarrl.schedules import Constant, ExponentialDecay, Progressive, make_schedule
 

@@ -29,25 +29,16 @@ seeded from (seed, episode index), and the checkpoint is written before the next
 
 from __future__ import annotations
 
-import contextlib
 import copy
-import fcntl
 import math
-import os
-import random
-import socket
 import time
-from dataclasses import asdict, dataclass, field
-from pathlib import Path
-
-import numpy as np
-import torch
+from dataclasses import dataclass, field
 
 from uarrl.agent import ResidualSAC, SACConfig
 from uarrl.buffer import ReplayBuffer, demonstration_buffer, sample_mixed
+from uarrl.checkpoints import TrainStats, checkpoint_lock, save_run, start_or_resume
+from uarrl.episodes import episode_seed, evaluate, executed_action, start_episode
 from uarrl.gating import UncertaintyGate
-from uarrl.io import atomic_torch_save, load_checkpoint
-from uarrl.policies.base import weights_digest
 from uarrl.utils import check_number, keep_freed_memory, progress_bar, seed_everything, torch_threads
 
 
@@ -80,97 +71,6 @@ class RunConfig:
         check_number(self, "progress_mininterval", "[0, inf)")
         if self.threads is not None:
             check_number(self, "threads", "[1, inf)", integer=True)
-
-
-class CheckpointMismatch(ValueError):
-    """A checkpoint exists but was written by a run with other settings."""
-
-
-@dataclass
-class TrainStats:
-    """Training-side numbers accumulated between two evaluation records."""
-
-    steps: int = 0
-    base_steps: int = 0
-    losses: dict[str, list[float]] = field(default_factory=dict)
-
-    def add_losses(self, info: dict[str, float]) -> None:
-        for k, v in info.items():
-            self.losses.setdefault(k, []).append(v)
-
-    def summary(self) -> dict[str, float]:
-        out = {"train_base_action_fraction": self.base_steps / self.steps if self.steps else math.nan}
-        for k in ("critic_loss", "actor_loss", "alpha", "entropy", "abs_a_r"):
-            out[k] = float(np.mean(self.losses[k])) if self.losses.get(k) else math.nan
-        return out
-
-
-def episode_seed(seed: int, stream: int, index: int) -> int:
-    """A reset seed for episode ``index`` of ``stream`` (0 training, 1 evaluation)."""
-    return int(np.random.SeedSequence([seed, stream, index]).generate_state(1)[0])
-
-
-def start_episode(env, base, switch, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """Reset env, base policy and switch (its metric may be stateful); return s_0 and a_b ~ pi_b(s_0)."""
-    obs, _ = env.reset(seed=seed)
-    base.reset()
-    if switch is not None:
-        switch.reset(seed)
-    return obs, base.act(obs[None])[0]
-
-
-def executed_action(agent, switch, obs: np.ndarray, a_b: np.ndarray, step: int,
-                    deterministic: bool = False) -> tuple[np.ndarray, bool]:
-    """``(a_c, learner_acted)`` for one state: the learner's action where the switch lets it act.
-
-    ``agent=None`` plays the base policy alone; ``switch=None`` lets the learner act everywhere.
-    ``learner_acted`` is False when a_b was executed (also when the learner chose a_b itself).
-    """
-    if agent is None:
-        return a_b, False
-    a, from_base = agent.act(obs[None], a_b[None], deterministic)  # e.g. clip(a_b + a_r), Eq. 1
-    if switch is not None and not switch(obs, step):  # Eq. 5: base action where U(s) < tau
-        return a_b, False
-    return a[0], not from_base[0]
-
-
-def play_episode(env, base, agent=None, switch=None, step: int = 0, seed: int = 0,
-                 record_obs: bool = False) -> dict:
-    """One episode reset with ``seed``: success, return, steps, base-action steps (and the states).
-
-    The learner acts deterministically (the residual at its mean) where ``switch`` lets it at
-    training step ``step`` (for ours: Eq. 5 with tau(step)); ``agent=None`` plays the base
-    policy alone. With ``record_obs`` the visited states s_0 ... s_{T-1} come back as ``obs``.
-    """
-    obs, a_b = start_episode(env, base, switch, seed)
-    done, success, ret, steps, base_steps, visited = False, False, 0.0, 0, 0, []
-    while not done:
-        if record_obs:
-            visited.append(obs)
-        a_c, learner_acted = executed_action(agent, switch, obs, a_b, step, deterministic=True)
-        obs, reward, terminated, truncated, info = env.step(a_c)
-        success |= bool(info.get("success", False))
-        ret += reward
-        steps += 1
-        base_steps += int(not learner_acted)
-        done = terminated or truncated
-        if not done:
-            a_b = base.act(obs[None])[0]
-    out = {"success": success, "return": ret, "steps": steps, "base_steps": base_steps}
-    if record_obs:
-        out["obs"] = np.asarray(visited, dtype=np.float32)
-    return out
-
-
-def evaluate(env, base, agent=None, switch=None, step: int = 0, episodes: int = 20,
-             seed: int = 0) -> dict[str, float]:
-    """Success rate, mean return and fraction of base actions over seeded episodes (see play_episode)."""
-    results = [play_episode(env, base, agent, switch, step, episode_seed(seed, 1, ep)) for ep in range(episodes)]
-    return {
-        "success_rate": float(np.mean([r["success"] for r in results])),
-        "return_mean": float(np.mean([r["return"] for r in results])),
-        "base_action_fraction": sum(r["base_steps"] for r in results) / sum(r["steps"] for r in results),
-    }
 
 
 def run(env, eval_env, base, metric, schedule, sac: SACConfig | None = None,
@@ -244,11 +144,10 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
             if step % cfg.eval_every == 0:
                 record(step)
                 stats = TrainStats()
-            a, from_base = agent.act(s[None], a_b[None])  # a_r ~ pi_r(s_t); ours: a = clip(a_b + a_r)
             burn_in = step < hp.critic_burn_in  # critic-only burn-in: execute the base action
-            # Eq. 5: the switch compares U(s_t) (Eq. 3 or 4) with tau (Eq. 6) for ours.
-            learner_acts = not burn_in and switch(s, step)
-            a_c = a[0] if learner_acts else a_b
+            # a_r ~ pi_r(s_t), a = clip(a_b + a_r) for ours; Eq. 5: the switch compares U(s_t) (Eq. 3 or 4) with
+            # tau (Eq. 6) and a_c is a or a_b
+            a_c, learner_acted = executed_action(agent, switch, s, a_b, step, burn_in=burn_in)
             s_next, r, terminated, truncated, info = env.step(a_c)
             a_b_next = base.act(s_next[None])[0]  # a'_b ~ pi_b(s_t+1), executed next if not done
             # Success terminates (no bootstrap); a time-out only truncates, so its transition is not
@@ -257,7 +156,7 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
             buffer.add(s, a_c, a_b, r, s_next, a_b_next, terminal, last=terminated or truncated)
             step += 1
             stats.steps += 1
-            stats.base_steps += int(not learner_acts or bool(from_base[0]))
+            stats.base_steps += int(not learner_acted)
 
             if step >= hp.learning_starts and len(buffer) >= hp.batch_size:
                 for _ in range(hp.utd_ratio):  # Eqs. 9-11
@@ -281,104 +180,3 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
         return records, agent
 
 
-class CheckpointInUse(RuntimeError):
-    """Another process is running from the same checkpoint."""
-
-
-@contextlib.contextmanager
-def checkpoint_lock(checkpoint_path: str | Path | None):
-    """Hold an exclusive lock on a run's checkpoint (``<checkpoint>.lock``) while the run goes.
-
-    A second run of the same checkpoint (two ``dvc repro``s, a notebook run beside the pipeline)
-    would start over it, or resume it and write over the first's progress; it is refused, naming
-    the process that holds it. The kernel drops the lock when its holder dies (kill -9 included).
-    """
-    if checkpoint_path is None:
-        yield
-        return
-    lock = Path(str(checkpoint_path) + ".lock")
-    lock.parent.mkdir(parents=True, exist_ok=True)
-    with open(lock, "a+") as f:
-        try:
-            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            f.seek(0)
-            holder = f.read().strip() or "another process"
-            raise CheckpointInUse(f"{checkpoint_path} is in use by {holder}: a second run of it would overwrite "
-                                  "the first's progress; wait for that run or stop it") from None
-        f.seek(0)
-        f.truncate()
-        f.write(f"process {os.getpid()} on {socket.gethostname()}")
-        f.flush()
-        try:
-            yield
-        finally:
-            lock.unlink(missing_ok=True)
-
-
-def start_or_resume(cfg: RunConfig, agent, switch, buffer, resume: bool, base):
-    """``(checkpoint path or None, fingerprint, (step, episode, records, stats, wall_s))``: a fresh
-    start, or the state of ``cfg.checkpoint_path`` loaded into ``agent`` and ``buffer``."""
-    fingerprint = fingerprint_of(agent, cfg, switch, base)
-    ckpt = Path(cfg.checkpoint_path) if cfg.checkpoint_path else None
-    if ckpt is not None and resume and ckpt.exists():
-        state = load_run(ckpt, fingerprint, agent, buffer)
-        if state[0] > cfg.total_steps:
-            raise ValueError(f"checkpoint {ckpt} is at step {state[0]}, past total_steps {cfg.total_steps}: ask for "
-                             f"at least {state[0]} steps, or start anew with another checkpoint_path")
-        return ckpt, fingerprint, state
-    return ckpt, fingerprint, (0, 0, [], TrainStats(), 0.0)
-
-
-def fingerprint_of(agent, cfg: RunConfig, switch, base) -> dict:
-    """Settings a resumed run must share with the run that wrote the checkpoint, and its base policy's weights."""
-    run_cfg = {k: v for k, v in asdict(cfg).items()
-               if k not in ("total_steps", "checkpoint_path", "threads") and not k.startswith("progress")}
-    # the device and the thread count are where, not what, a run learns: a CPU checkpoint resumes on a GPU
-    agent_cfg = {k: v for k, v in asdict(agent.cfg).items() if k != "device"}
-    return {"agent": type(agent).__name__, "config": agent_cfg, "run": run_cfg, "switch": repr(switch),
-            "base": weights_digest(base)}
-
-
-def save_run(path: Path, fingerprint, step, episode, records, stats, agent, buffer, wall_s) -> None:
-    atomic_torch_save({
-        "wall_s": wall_s,
-        "kind": "ResidualRun",
-        "fingerprint": fingerprint,
-        "step": step,
-        "episode": episode,
-        "records": records,
-        "stats": asdict(stats),
-        "agent": agent.state_dict(),
-        "buffer": None if buffer is None else buffer.state_dict(),  # on-policy runs keep none
-        "rng": {"torch": torch.get_rng_state(), "numpy": np.random.get_state(),
-                "python": random.getstate(),
-                "cuda": torch.cuda.get_rng_state_all() if torch.cuda.is_available() else None},
-    }, path)
-
-
-def load_run(path: Path, fingerprint, agent, buffer):
-    state = load_checkpoint(path, expected_kind="ResidualRun")
-    saved, now = _flatten(state["fingerprint"]), _flatten(fingerprint)
-    diff = sorted(k for k in saved.keys() | now.keys() if saved.get(k) != now.get(k))
-    if diff:
-        raise CheckpointMismatch(f"checkpoint {path} was written with other settings ({', '.join(diff)}); "
-                                 "use a new checkpoint_path or resume=False")
-    agent.load_state_dict(state["agent"])
-    if buffer is not None:
-        buffer.load_state_dict(state["buffer"])
-    rng = state["rng"]
-    torch.set_rng_state(rng["torch"])
-    np.random.set_state(rng["numpy"])
-    random.setstate(rng["python"])
-    if rng["cuda"] is not None and torch.cuda.is_available():
-        torch.cuda.set_rng_state_all(rng["cuda"])
-    return (state["step"], state["episode"], state["records"], TrainStats(**state["stats"]),
-            state["wall_s"])
-
-
-def _flatten(d: dict, prefix: str = "") -> dict:
-    out = {}
-    for k, v in d.items():
-        out.update(_flatten(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v})
-    return out

@@ -169,11 +169,14 @@ def progress_bar(**kwargs):
     return tqdm(**kwargs)
 
 
-def map_jobs(fn, jobs: list, workers: int, **bar) -> list:
+def map_jobs(fn, jobs: list, workers: int, initializer=None, initargs: tuple = (), **bar) -> list:
     """``[fn(job) for job in jobs]`` under a progress bar (``bar``: tqdm arguments), in ``workers``
-    spawned processes, or in this one for ``workers=1`` (a spawned worker imports torch and the
-    simulators again, seconds that small jobs cannot win back)."""
+    spawned processes (each first running ``initializer(*initargs)``), or in this one for ``workers=1``
+    (a spawned worker imports torch and the simulators again, seconds that small jobs cannot win back).
+    The one process pool of the package: evaluation rollouts, runs side by side, data generation."""
     if workers == 1:
+        if initializer is not None:
+            initializer(*initargs)
         return list(progress_bar(iterable=map(fn, jobs), total=len(jobs), **bar))
-    with mp.get_context("spawn").Pool(workers) as pool:
+    with mp.get_context("spawn").Pool(workers, initializer=initializer, initargs=initargs) as pool:
         return list(progress_bar(iterable=pool.imap(fn, jobs), total=len(jobs), **bar))

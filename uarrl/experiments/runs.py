@@ -23,7 +23,6 @@ from __future__ import annotations
 import ast
 import hashlib
 import json
-import multiprocessing as mp
 import os
 import sys
 import time
@@ -36,20 +35,21 @@ import torch
 import uarrl
 from uarrl import methods
 from uarrl.agent import SACConfig
-from uarrl.algorithm import CheckpointMismatch, RunConfig, learn
+from uarrl.algorithm import RunConfig, learn
 from uarrl.baselines.dppo import DPPOConfig
 from uarrl.baselines.ibrl import IBRLConfig
+from uarrl.checkpoints import CheckpointMismatch
 from uarrl.envs import make
 from uarrl.envs.kitchen import TASKS as KITCHEN_TASKS
 from uarrl.envs.kitchen import normalized_score
 from uarrl.experiments.base_policies import BasePolicySpec, base_training_data, file_sha256
 from uarrl.experiments.calibration import make_metric
 from uarrl.experiments.layout import Layout
-from uarrl.io import atomic_path, load_checkpoint
+from uarrl.io import atomic_path
 from uarrl.policies import load_policy
 from uarrl.gating import UncertaintyGate
 from uarrl.schedules import Constant, ExponentialDecay
-from uarrl.utils import check_number, from_params
+from uarrl.utils import check_number, from_params, map_jobs
 
 
 
@@ -379,11 +379,10 @@ def run_experiments(specs: list[RunSpec], layout: Layout, workers: int = 2, devi
     by side finish more runs per hour than one 2-thread run after the other
     (``benchmarks/bench_parallel_runs.py``).
     """
-    threads = max(1, (mp.cpu_count() or 1) // max(1, workers))
+    threads = max(1, (os.cpu_count() or 1) // max(1, workers))
     jobs = [(spec, layout, device, progress, i % max(1, workers), threads) for i, spec in enumerate(specs)]
     if workers <= 1 or len(specs) <= 1:
         frames = [run_experiment(spec, layout, device, progress) for spec in specs]
-    else:
-        with mp.get_context("spawn").Pool(min(workers, len(specs))) as pool:
-            frames = pool.map(_worker, jobs, chunksize=1)
+    else:  # each run shows its own bar
+        frames = map_jobs(_worker, jobs, min(workers, len(specs)), disable=True)
     return pd.concat(frames, ignore_index=True)
