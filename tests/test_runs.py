@@ -444,7 +444,7 @@ def test_a_method_added_to_the_registry_alone_runs_through_the_runner(setup, mon
 
 def test_the_code_hash_covers_every_module_a_run_imports(setup):
     """Run ours and DPPO in a fresh interpreter; every uarrl module it then holds is in the hashed files."""
-    from uarrl.experiments.runs import package_imports
+    from uarrl.utils import package_imports
     program = f"""
 import sys
 from uarrl.experiments.layout import Layout
@@ -460,7 +460,7 @@ print("\\n".join(m.__file__ for name, m in sys.modules.items() if name.split("."
 """
     result = sh(sys.executable, "-c", program, cwd=ROOT)
     loaded = {p for p in result.stdout.split()}
-    hashed = {str(p) for p in package_imports()}
+    hashed = {str(p) for p in package_imports("uarrl.experiments.runs")}
     assert len(loaded) > 20 and loaded <= hashed, sorted(loaded - hashed)
     assert {"envs/manipulation.py", "policies/gmm_rnn.py", "methods.py", "utils.py"} <= {
         p.split("uarrl/", 1)[1] for p in hashed}

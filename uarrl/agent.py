@@ -26,10 +26,10 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from uarrl.networks import ACTIVATIONS, check_finite, mlp, q_values
 from uarrl.utils import check_loop_settings, check_number, check_obs, check_obs_actions, resolve_device
 
 CRITIC_INPUTS = ("combined", "residual")
-ACTIVATIONS = {"relu": nn.ReLU, "tanh": nn.Tanh}
 
 
 @dataclass
@@ -120,34 +120,6 @@ class SACConfig:
             raise ValueError(f"SACConfig.log_std_bounds must be (low, high) with low <= high, got {self.log_std_bounds}")
         if self.init_log_std is not None and not low <= self.init_log_std <= high:
             raise ValueError(f"SACConfig.init_log_std {self.init_log_std} lies outside log_std_bounds {self.log_std_bounds}")
-
-
-def mlp(in_dim: int, hidden: tuple[int, ...], layer_norm: bool, out_dim: int | None = None,
-        activation: str = "relu", dropout: float = 0.0) -> nn.Sequential:
-    """Linear-(LayerNorm)-activation(-Dropout) blocks, then a linear output layer if ``out_dim`` is given."""
-    layers, d = [], in_dim
-    for h in hidden:
-        layers += [nn.Linear(d, h)] + ([nn.LayerNorm(h)] if layer_norm else []) + [ACTIVATIONS[activation]()]
-        layers += [nn.Dropout(dropout)] if dropout else []
-        d = h
-    if out_dim is not None:
-        layers.append(nn.Linear(d, out_dim))
-    return nn.Sequential(*layers)
-
-
-def q_values(critics: nn.ModuleList, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-    """``(num_critics, B)`` values of Q_i(s, action)."""
-    x = torch.cat([obs, action], dim=-1)
-    return torch.stack([q(x).squeeze(-1) for q in critics])
-
-
-def check_finite(agent: str, name: str, loss: torch.Tensor, update: int) -> None:
-    """One clear error for a NaN/inf loss instead of silently diverging weights."""
-    if not torch.isfinite(loss):
-        raise FloatingPointError(
-            f"{agent}: {name} loss is {loss.item()} at update {update}; "
-            "look for NaN/inf in rewards or observations, or lower the learning rates"
-        )
 
 
 class ResidualActor(nn.Module):

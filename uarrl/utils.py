@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import contextlib
 import ctypes
 import dataclasses
@@ -10,6 +11,7 @@ import numbers
 import os
 import random
 import sys
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -180,3 +182,33 @@ def map_jobs(fn, jobs: list, workers: int, initializer=None, initargs: tuple = (
         return list(progress_bar(iterable=map(fn, jobs), total=len(jobs), **bar))
     with mp.get_context("spawn").Pool(workers, initializer=initializer, initargs=initargs) as pool:
         return list(progress_bar(iterable=pool.imap(fn, jobs), total=len(jobs), **bar))
+
+
+def uarrl_imports(path: Path) -> list[str]:
+    """The ``uarrl`` modules a source file names in its ``import`` statements (anywhere in it, functions too);
+    ``from a.b import c`` names ``a.b`` and ``a.b.c`` (c may be a module)."""
+    names = []
+    for node in ast.walk(ast.parse(Path(path).read_text())):
+        if isinstance(node, ast.Import):
+            names += [alias.name for alias in node.names if alias.name.split(".")[0] == "uarrl"]
+        elif isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "uarrl":
+            names += [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
+    return names
+
+
+def package_imports(module: str) -> list[Path]:
+    """The files of the ``uarrl`` modules that importing ``module`` loads: its imports, theirs and so on,
+    read from the source (parent packages' ``__init__`` included)."""
+    import uarrl
+
+    package = Path(uarrl.__file__).parent
+    found, todo = set(), [module]
+    while todo:
+        parts = todo.pop().split(".")
+        for depth in range(1, len(parts) + 1):  # importing a.b.c runs a/__init__, a/b/__init__, then c
+            folder = package.joinpath(*parts[1:depth])
+            path = folder / "__init__.py" if folder.is_dir() else folder.with_suffix(".py")
+            if path.is_file() and path not in found:
+                found.add(path)
+                todo += uarrl_imports(path)
+    return sorted(found)

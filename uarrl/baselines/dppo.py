@@ -35,10 +35,10 @@ import torch
 from torch import nn
 from torch.distributions import Normal
 
-from uarrl.agent import check_finite, mlp
 from uarrl.algorithm import RunConfig
 from uarrl.checkpoints import TrainStats, checkpoint_lock, save_run, start_or_resume
 from uarrl.episodes import episode_seed, evaluate
+from uarrl.networks import check_finite, mlp
 from uarrl.policies.diffusion import DiffusionPolicy
 from uarrl.policies.ensemble import Ensemble
 from uarrl.utils import check_number, check_obs, check_sizes, progress_bar, resolve_device, seed_everything

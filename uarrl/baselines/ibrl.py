@@ -35,7 +35,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from uarrl.agent import check_finite, mlp, q_values
+from uarrl.networks import check_finite, mlp, q_values
 from uarrl.utils import check_loop_settings, check_number, check_obs_actions, resolve_device
 
 

@@ -1,7 +1,7 @@
 """Franka Kitchen datasets: episodes as recorded, and the flat transitions they train on.
 
 A dataset on disk is either D4RL's flat HDF5 file (:mod:`uarrl.datasets.d4rl`) or a Minari
-dataset (:mod:`uarrl.datasets.minari`); :func:`load_kitchen` reads either into the arrays
+dataset (:mod:`uarrl.datasets.minari`); :func:`uarrl.datasets.load_kitchen` reads either into the arrays
 :func:`uarrl.datasets.load_robomimic` returns for robosuite: ``obs``, ``next_obs`` (D4RL's
 60-dim observations), ``actions``, ``rewards``, ``dones``, ``episode``.
 
@@ -15,12 +15,9 @@ D4RL marks the end of every demonstration terminal, solved or not, so neither is
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
-import h5py
 import numpy as np
 
-from uarrl.io import read_hdf5
 from uarrl.envs.kitchen import (ACT_DIM, ELEMENT_GOALS, ELEMENT_INDICES, OBS_DIM, TASK_ELEMENTS, TASKS, completed,
                                 goal_vector)
 
@@ -84,24 +81,4 @@ def transitions(obs: np.ndarray, next_obs: np.ndarray, actions: np.ndarray, epis
             "episode": np.asarray(episode, np.int64)}
 
 
-def load_kitchen(path: str | Path, task: str) -> dict[str, np.ndarray]:
-    """Load a kitchen dataset in either layout: a Minari dataset (its directory, or its
-    ``data/main_data.hdf5``) or a D4RL HDF5 file."""
-    from uarrl.datasets.d4rl import load_d4rl
-    from uarrl.datasets.minari import MAIN_FILE, load_minari
-
-    path = Path(path)
-    if path.is_dir() or (path.is_file() and h5py.is_hdf5(path) and _has_episode_groups(path)):
-        return load_minari(path, task)
-    if not path.exists():
-        raise FileNotFoundError(f"kitchen dataset not found: {path} (a D4RL .hdf5 file or a Minari "
-                                f"directory with {MAIN_FILE})")
-    return load_d4rl(path, task)
-
-
-def _has_episode_groups(path: Path) -> bool:
-    with read_hdf5(path, "kitchen dataset") as f:
-        return any(k.startswith("episode_") for k in f)
-
-
-__all__ = ["Episode", "load_kitchen", "transitions", "check_goal", "goal_elements"]
+__all__ = ["Episode", "transitions", "check_goal", "goal_elements"]

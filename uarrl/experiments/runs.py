@@ -20,7 +20,6 @@ A ``condition`` names an ablation setting (``residual-critic``, ``tau-constant``
 
 from __future__ import annotations
 
-import ast
 import hashlib
 import json
 import os
@@ -49,36 +48,15 @@ from uarrl.io import atomic_path
 from uarrl.policies import load_policy
 from uarrl.gating import UncertaintyGate
 from uarrl.schedules import Constant, ExponentialDecay
-from uarrl.utils import check_number, from_params, map_jobs
+from uarrl.utils import check_number, from_params, map_jobs, package_imports
 
-
-
-def package_imports(module: str = __name__) -> list[Path]:
-    """The files of the ``uarrl`` modules that importing ``module`` loads: its imports, theirs and so on,
-    read from the source (``import`` statements anywhere in a file, parent packages' ``__init__``)."""
-    package = Path(uarrl.__file__).parent
-    found, todo = set(), [module]
-    while todo:
-        parts = todo.pop().split(".")
-        for depth in range(1, len(parts) + 1):  # importing a.b.c runs a/__init__, a/b/__init__, then c
-            folder = package.joinpath(*parts[1:depth])
-            path = folder / "__init__.py" if folder.is_dir() else folder.with_suffix(".py")
-            if not path.is_file() or path in found:
-                continue
-            found.add(path)
-            for node in ast.walk(ast.parse(path.read_text())):
-                if isinstance(node, ast.Import):
-                    todo += [alias.name for alias in node.names if alias.name.split(".")[0] == "uarrl"]
-                elif isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "uarrl":
-                    todo += [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
-    return sorted(found)
 
 
 def code_version() -> str:
     """A hash of every module of the package a run imports: a checkpoint from other code is stale."""
     package = Path(uarrl.__file__).parent
     digest = hashlib.sha256()
-    for path in package_imports():
+    for path in package_imports(__name__):
         digest.update(path.relative_to(package).as_posix().encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()[:16]
 

@@ -32,6 +32,9 @@ def weights_digest(module: nn.Module) -> str:
     return digest.hexdigest()[:16]
 
 
+POLICY_CLASSES: dict[str, type] = {}  # class name -> class: every BasePolicy subclass, for loading checkpoints
+
+
 class BasePolicy(nn.Module):
     seq_len: int | None = None  # recurrent policies: length of the training windows
     bc_lr, bc_batch_size = 1e-3, 256  # behaviour-cloning defaults; subclasses use their paper's
@@ -42,6 +45,10 @@ class BasePolicy(nn.Module):
         self.obs_dim, self.act_dim = obs_dim, act_dim
         self.register_buffer("obs_mean", torch.zeros(obs_dim))
         self.register_buffer("obs_std", torch.ones(obs_dim))
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        POLICY_CLASSES[cls.__name__] = cls  # a checkpoint names its class; load_policy finds it here
 
     def init_kwargs(self) -> dict:
         """Constructor arguments, so :func:`load_policy` can rebuild the module."""
@@ -106,8 +113,6 @@ def load_policy(path: str | Path, obs_dim: int | None = None, act_dim: int | Non
 
 def build_policy(class_name: str, init_kwargs: dict) -> BasePolicy:
     """An untrained policy of a registered class, e.g. from a checkpoint's class and kwargs."""
-    from uarrl.policies import POLICY_CLASSES
-
     if class_name not in POLICY_CLASSES:
         raise ValueError(f"unknown base policy class {class_name!r}; known: {sorted(POLICY_CLASSES)}")
     return POLICY_CLASSES[class_name].from_init_kwargs(init_kwargs)

@@ -20,7 +20,7 @@ import math
 import torch
 import torch.nn.functional as F
 
-from uarrl.agent import mlp
+from uarrl.networks import mlp
 from uarrl.policies.base import BasePolicy
 
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 import torch
 import torch.nn.functional as F
 
-from uarrl.agent import mlp
+from uarrl.networks import mlp
 from uarrl.policies.base import BasePolicy
 
 
