@@ -448,6 +448,55 @@ stages:
       - results/${profile}/kitchen_summary.csv:
           cache: false
 
+  paper_figures:  # the paper-profile figures of docs/, redrawn from the run records in git in seconds
+    cmd: python scripts/paper_figures.py
+    deps:
+      - scripts/paper_figures.py
+      - uarrl/plotting.py
+      - uarrl/experiments/results.py
+      - results/paper/lift_long_bounded
+      - results/paper/lift_baselines_short
+      - results/paper/can_baselines_short
+      - results/paper/critic_long
+    params:
+      - params/paper_figures.yaml:
+    outs:
+      - figures/paper/lift_long_bounded.png:
+          cache: false
+      - figures/paper/lift_long_bounded.pdf:
+          cache: false
+      - results/paper/lift_long_bounded.csv:
+          cache: false
+      - figures/paper/lift_baselines_short.png:
+          cache: false
+      - figures/paper/lift_baselines_short.pdf:
+          cache: false
+      - results/paper/lift_baselines_short.csv:
+          cache: false
+      - figures/paper/can_baselines_short.png:
+          cache: false
+      - figures/paper/can_baselines_short.pdf:
+          cache: false
+      - results/paper/can_baselines_short.csv:
+          cache: false
+      - figures/paper/critic_ablation_long.png:
+          cache: false
+      - figures/paper/critic_ablation_long.pdf:
+          cache: false
+      - results/paper/critic_ablation_long.csv:
+          cache: false
+
+  sensitivity_figure:  # the base policy under a fixed residual (studies/residual_sensitivity.py), from its CSV
+    cmd: python studies/residual_sensitivity.py --plot-only
+    deps:
+      - studies/residual_sensitivity.py
+      - results/paper/studies/sensitivity/lift-gmm.csv
+    outs:
+      - figures/paper/studies/sensitivity_lift-gmm.png:
+          cache: false
+      - figures/paper/studies/sensitivity_lift-gmm.pdf:
+          cache: false
+
   study_summaries:  # a learner study's table and figure, redrawn from its records in git (studies/run_study.py)
     foreach: [h1-noise, h4-recipe, h5-additions, h6-ours]  # the grids whose records are in git (and study_table's deps below)
     do:

@@ -1,6 +1,6 @@
 """How large a residual can a base policy take? Its success under a fixed residual, no learning.
 
-    python studies/residual_sensitivity.py [--base lift-gmm] [--episodes 20] [--workers 2] [--root .]
+    python studies/residual_sensitivity.py [--base lift-gmm] [--episodes 20] [--workers 2] [--root .] [--plot-only]
 
 The learner studies found the residual learner collapsing Lift-GMM within 5e3 steps however small
 its exploration noise or slow its actor (docs/studies.md). This asks what a residual of a given size
@@ -9,7 +9,8 @@ constant bias b on one group of action dimensions (robosuite's OSC: position del
 deltas 3-5) or Gaussian noise of std sigma on all seven. A constant bias in a delta
 controller integrates: b on the rotation dims turns the gripper by b x 0.5 rad every step. Writes
 ``results/paper/studies/sensitivity/<base>.csv`` (one row per residual, its settings in the row) and
-``figures/paper/studies/sensitivity_<base>.png``.
+``figures/paper/studies/sensitivity_<base>.png``; ``--plot-only`` redraws the figure from that CSV (stage
+``sensitivity_figure``, seconds).
 """
 
 from __future__ import annotations
@@ -73,7 +74,12 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--root", type=Path, default=Path(__file__).resolve().parents[1])
+    parser.add_argument("--plot-only", action="store_true", help="redraw the figure from the committed CSV")
     args = parser.parse_args()
+    out = args.root / "results/paper/studies/sensitivity" / f"{args.base}.csv"
+    if args.plot_only:
+        draw(pd.read_csv(out), args.base, args.root)
+        return
     layout = Layout("paper", args.root)
     base_path = layout.base_policies / f"{args.base}.pt"
     task = load_policy(base_path).metadata["task"]
@@ -82,9 +88,13 @@ def main() -> None:
     rows = map_jobs(job, [(base_path, task, r, args.episodes) for r in residuals], args.workers,
                     desc="fixed residuals")
     frame = pd.DataFrame(rows).assign(base=args.base, task=task, seed=0)
-    out = args.root / "results/paper/studies/sensitivity" / f"{args.base}.csv"
     with atomic_path(out) as tmp:
         frame.to_csv(tmp, index=False)
+    draw(frame, args.base, args.root)
+    print(frame.to_string(index=False))
+
+
+def draw(frame: pd.DataFrame, base: str, root: Path) -> None:
     fig, ax = plt.subplots(figsize=(5.5, 3.8))
     alone = frame.loc[frame["kind"] == "none", "success_rate"].iloc[0]
     ax.axhline(alone, color="grey", ls="--", lw=1, label="base alone")
@@ -93,13 +103,12 @@ def main() -> None:
         ax.plot(part["size"], part["success_rate"], marker="o", label=label)
     ax.set_xscale("log")
     ax.set_xlabel("residual size (|a_r| per dimension, or its std)")
-    ax.set_ylabel(f"success rate ({args.episodes} episodes)")
+    ax.set_ylabel(f"success rate ({frame['episodes'].iloc[0]} episodes)")
     ax.set_ylim(-0.03, 1.03)
-    ax.set_title(f"{args.base}: the base policy under a fixed residual", fontsize=10)
+    ax.set_title(f"{base}: the base policy under a fixed residual", fontsize=10)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    save_figure(fig, args.root / "figures/paper/studies" / f"sensitivity_{args.base}")
-    print(frame.to_string(index=False))
+    save_figure(fig, root / "figures/paper/studies" / f"sensitivity_{base}")
 
 
 if __name__ == "__main__":  # map_jobs spawns worker processes

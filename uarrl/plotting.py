@@ -59,11 +59,13 @@ def stamp(fig, profile: str, frame: pd.DataFrame) -> None:
 
 
 def save_figure(fig, path_stem: str | Path, dpi: int = 120) -> list[Path]:
-    """Write ``<stem>.png`` and ``<stem>.pdf``, each to a temporary file first."""
+    """Write ``<stem>.png`` and ``<stem>.pdf``, each to a temporary file first; equal figures give equal files."""
     paths = []
     for ext in ("png", "pdf"):
         path = Path(f"{path_stem}.{ext}")
         with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=dpi, format=ext, bbox_inches="tight")
+            # no creation date in the PDF: the same figure gives the same bytes, so a redraw shows no diff
+            fig.savefig(tmp, dpi=dpi, format=ext, bbox_inches="tight",
+                        metadata={"CreationDate": None} if ext == "pdf" else None)
         paths.append(path)
     return paths

@@ -1,0 +1,57 @@
+# The paper-profile figures drawn from run records in git (stage paper_figures: scripts/paper_figures.py, seconds).
+# Each figure: panels {title: {curve label: [record globs, relative to the project root]}}; the seeds of a curve
+# may come from several cells. Optional: max_step (cut the curves there), target (a dotted line), panel_width,
+# legend_title, learner_copy {label: new label} (a copy of that curve with Policy Decorator's own protocol, the
+# residual always on: learner_success_rate), and a table: steps_to_target (per run), compare_at (steps, or
+# "common": the steps every curve has) or summarize (per curve, with target).
+lift_long_bounded:
+  panels:
+    "Lift-MH, GMM base, a_c = a_b + 0.1 a_r":
+      ours (distance): ["results/paper/lift_long_bounded/lift-gmm_ours-distance_*_s?.csv"]
+      RPL: ["results/paper/lift_long_bounded/lift-gmm_rpl_*_s?.csv"]
+  target: 0.95
+  panel_width: 6
+  table: {kind: steps_to_target, target: 0.95, path: results/paper/lift_long_bounded.csv}
+lift_baselines_short:
+  panels:
+    "Lift-MH, GMM base, first 3e4 steps":
+      ours (distance), a_b + 0.1 a_r: ["results/paper/lift_long_bounded/lift-gmm_ours-distance_*_s?.csv"]
+      RPL, a_b + 0.1 a_r: ["results/paper/lift_long_bounded/lift-gmm_rpl_*_s?.csv"]
+      RPL: ["results/paper/critic_long/lift-gmm_rpl_critic-long_s?.csv"]
+      Policy Decorator: ["results/paper/lift_baselines_short/lift-gmm_policy-decorator_*_s?.csv"]
+      IBRL: ["results/paper/lift_baselines_short/lift-gmm_ibrl_*_s?.csv"]
+      IBRL-RPL: ["results/paper/lift_baselines_short/lift-gmm_ibrl-rpl_*_s?.csv"]
+  learner_copy: {Policy Decorator: "Policy Decorator, residual always on"}
+  max_step: 30000
+  panel_width: 7
+  table: {kind: compare_at, steps: [0, 10000, 20000, 30000], path: results/paper/lift_baselines_short.csv}
+can_baselines_short:
+  panels:
+    "Can-MH, GMM base":
+      ours (distance), a_b + 0.1 a_r: ["results/paper/can_baselines_short/can-gmm_ours-distance_*_s?.csv"]
+      RPL, a_b + 0.1 a_r: ["results/paper/can_baselines_short/can-gmm_rpl_*_s?.csv"]
+      Policy Decorator (alpha 0.1, H 6e5): ["results/paper/can_baselines_short/can-gmm_policy-decorator_*_s?.csv"]
+      IBRL: ["results/paper/can_baselines_short/can-gmm_ibrl_*_s?.csv"]
+      IBRL-RPL: ["results/paper/can_baselines_short/can-gmm_ibrl-rpl_*_s?.csv"]
+    "Can-MH, diffusion base":
+      ours (distance), a_b + 0.1 a_r: ["results/paper/can_baselines_short/can-diffusion_ours-distance_*_s?.csv"]
+      ours (ensemble), a_b + 0.1 a_r: ["results/paper/can_baselines_short/can-diffusion_ours-ensemble_*_s?.csv"]
+      RPL, a_b + 0.1 a_r: ["results/paper/can_baselines_short/can-diffusion_rpl_*_s?.csv"]
+      Policy Decorator (alpha 0.2, H 4e5): ["results/paper/can_baselines_short/can-diffusion_policy-decorator_*_s?.csv"]
+      IBRL: ["results/paper/can_baselines_short/can-diffusion_ibrl_*_s?.csv"]
+      DPPO: ["results/paper/can_baselines_short/can-diffusion_dppo_*_s?.csv"]
+  learner_copy: {"Policy Decorator (alpha 0.1, H 6e5)": "Policy Decorator (alpha 0.1, H 6e5), residual always on",
+                 "Policy Decorator (alpha 0.2, H 4e5)": "Policy Decorator (alpha 0.2, H 4e5), residual always on"}
+  panel_width: 6
+  table: {kind: compare_at, steps: common, path: results/paper/can_baselines_short.csv}
+critic_ablation_long:
+  panels:
+    "Lift, GMM base (stochastic)":
+      combined Q(s, a_b + a_r): ["results/paper/critic_long/lift-gmm_rpl_critic-long_s?.csv"]
+      residual Q(s, a_r): ["results/paper/critic_long/lift-gmm_rpl_critic-long-residual_s?.csv"]
+    "Lift, MLP base (deterministic)":
+      combined Q(s, a_b + a_r): ["results/paper/critic_long/lift-mlp_rpl_critic-long_s?.csv"]
+      residual Q(s, a_r): ["results/paper/critic_long/lift-mlp_rpl_critic-long-residual_s?.csv"]
+  legend_title: critic
+  panel_width: 5.2
+  table: {kind: summarize, target: 0.95, path: results/paper/critic_ablation_long.csv}
