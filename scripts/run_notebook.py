@@ -9,8 +9,8 @@ executed notebook is written to a temporary file first and renamed when the run 
 (:func:`uarrl.io.atomic_path`).
 ``-p`` values are parsed as YAML (``-p total_steps 100``, ``-p device cpu``).
 
-Budget profiles: a params file may hold a ``profiles:`` mapping, profile name -> overrides of
-its top-level values (merged into nested mappings). The active profile is ``profile`` in
+Budget profiles (:func:`uarrl.experiments.params.load_params`): a params file may hold a ``profiles:``
+mapping, profile name -> overrides of its top-level values. The active profile is ``profile`` in
 ``params/profile.yaml`` (or ``-p profile NAME``); it is passed to notebooks that declare a
 ``profile`` parameter, which keep their files under that profile's folders
 (:mod:`uarrl.experiments.layout`).
@@ -36,44 +36,8 @@ import nbformat  # noqa: E402
 import papermill  # noqa: E402
 import yaml  # noqa: E402
 
-from uarrl.experiments.layout import PROFILES  # noqa: E402
+from uarrl.experiments.params import load_params  # noqa: E402
 from uarrl.io import atomic_path  # noqa: E402
-
-
-def read_yaml(path: Path) -> dict:
-    if not path.is_file():
-        sys.exit(f"params file not found: {path}")
-    try:
-        params = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as err:
-        sys.exit(f"params file {path} is not valid YAML: {err}")
-    if not isinstance(params, dict):
-        sys.exit(f"params file {path} must hold a mapping of parameter names to values")
-    return params
-
-
-def merge(base: dict, overrides: dict) -> dict:
-    """``base`` with ``overrides`` applied; nested mappings are merged, everything else replaced."""
-    out = dict(base)
-    for key, value in overrides.items():
-        out[key] = merge(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
-    return out
-
-
-def load_params(path: Path, overrides: list[list[str]], profile_file: Path) -> dict:
-    """The notebook's parameters: the file's values, its active profile's overrides, then ``-p``."""
-    params = read_yaml(path)
-    cli = {name: yaml.safe_load(value) for name, value in overrides}
-    profile = cli["profile"] if "profile" in cli else read_yaml(profile_file).get("profile")
-    if profile not in PROFILES:
-        sys.exit(f"unknown profile {profile!r} (from {profile_file} or -p profile); choose one of {', '.join(PROFILES)}")
-    profiles = params.pop("profiles", {}) or {}
-    unknown = sorted(set(profiles) - set(PROFILES))
-    if not isinstance(profiles, dict) or unknown:
-        sys.exit(f"params file {path}: `profiles` must map profile names ({', '.join(PROFILES)}) to overrides; "
-                 f"unknown: {', '.join(map(str, unknown))}")
-    params = merge(params, profiles.get(profile) or {})
-    return {**params, **cli, "profile": profile}
 
 
 def declared_parameters(notebook, source: Path) -> set[str]:
@@ -108,7 +72,10 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--profile-file", type=Path, default=Path("params/profile.yaml"))
     args = parser.parse_args(argv)
 
-    params = load_params(args.params, args.p, args.profile_file)
+    try:
+        params = load_params(args.params, args.p, args.profile_file)
+    except (OSError, ValueError) as err:  # one line naming the file and the problem, no traceback
+        sys.exit(str(err))
     notebook = jupytext.read(args.notebook)
     check_names(notebook, params, args.notebook)
     args.output.parent.mkdir(parents=True, exist_ok=True)

@@ -22,10 +22,8 @@ from pathlib import Path
 import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "scripts"))
-from run_notebook import load_params  # noqa: E402
-
 from uarrl.experiments.layout import Layout  # noqa: E402
+from uarrl.experiments.params import load_params  # noqa: E402
 from uarrl.experiments.results import run_records, steps_to_target  # noqa: E402
 from uarrl.experiments.runs import cell_specs  # noqa: E402
 from uarrl.io import atomic_path  # noqa: E402

@@ -20,15 +20,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from dataclasses import asdict
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "scripts"))
-from run_notebook import load_params  # noqa: E402
-
 from uarrl.experiments.layout import Layout  # noqa: E402
+from uarrl.experiments.params import load_params  # noqa: E402
 from uarrl.experiments.runs import run_experiments  # noqa: E402
 from uarrl.experiments.studies import critic_vs_return, load_grid, study_specs  # noqa: E402
 from uarrl.experiments.results import run_records  # noqa: E402

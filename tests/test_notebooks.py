@@ -104,21 +104,22 @@ def test_missing_params_file(tmp_path):
 
 
 def test_the_active_profile_overrides_the_params(tmp_path):
-    runner = load_runner()
+    from uarrl.experiments.params import load_params
+
     params = tmp_path / "p.yaml"
     params.write_text("seeds: [0, 1, 2]\nbudget: {lift: 500, can: 900}\nprofiles:\n"
                       "  quick: {seeds: [0], budget: {lift: 5}}\n  smoke: {seeds: []}\n")
     profile = tmp_path / "profile.yaml"
     profile.write_text("profile: quick\n")
-    assert runner.load_params(params, [], profile) == {"seeds": [0], "budget": {"lift": 5, "can": 900},
+    assert load_params(params, [], profile) == {"seeds": [0], "budget": {"lift": 5, "can": 900},
                                                        "profile": "quick"}
-    assert runner.load_params(params, [["profile", "paper"]], profile)["seeds"] == [0, 1, 2]
-    assert runner.load_params(params, [["profile", "smoke"], ["seeds", "[7]"]], profile)["seeds"] == [7]
-    with pytest.raises(SystemExit, match="unknown profile 'fast'"):
-        runner.load_params(params, [["profile", "fast"]], profile)
+    assert load_params(params, [["profile", "paper"]], profile)["seeds"] == [0, 1, 2]
+    assert load_params(params, [["profile", "smoke"], ["seeds", "[7]"]], profile)["seeds"] == [7]
+    with pytest.raises(ValueError, match="unknown profile 'fast'"):
+        load_params(params, [["profile", "fast"]], profile)
     params.write_text("seeds: [0]\nprofiles:\n  qiuck: {seeds: [1]}\n")
-    with pytest.raises(SystemExit, match="unknown: qiuck"):
-        runner.load_params(params, [], profile)
+    with pytest.raises(ValueError, match="unknown: qiuck"):
+        load_params(params, [], profile)
 
 
 @pytest.mark.parametrize("profile", ["paper", "quick", "smoke"])
@@ -131,8 +132,10 @@ def test_every_cell_and_condition_of_the_params_builds_valid_run_specs(profile):
     from uarrl.baselines.ibrl import IBRLConfig
     from uarrl.experiments.runs import cell_specs
 
-    settings = load_runner().load_params(ROOT / "params/05_residual_rl.yaml", [["profile", profile]],
-                                         ROOT / "params/profile.yaml")  # notebook 05's parameters, as it reads them
+    from uarrl.experiments.params import load_params
+
+    settings = load_params(ROOT / "params/05_residual_rl.yaml", [["profile", profile]],
+                           ROOT / "params/profile.yaml")  # notebook 05's parameters, as it reads them
     cells = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["runs"]["foreach"].values()
     built = 0
     for cell in cells:

@@ -6,12 +6,13 @@ import pandas as pd
 import pytest
 import yaml
 
-from helpers import ROOT, load_runner, sh, smoke_layout, synthetic
+from helpers import ROOT, sh, smoke_layout, synthetic
 from uarrl.agent import SACConfig
 from uarrl.datasets import write_robomimic
 from uarrl.datasets.generate_kitchen import generate_kitchen
 from uarrl.experiments.base_policies import BasePolicySpec, train_base_policy
 from uarrl.experiments.layout import Layout
+from uarrl.experiments.params import load_params
 from uarrl.experiments.results import run_records
 from uarrl.experiments.runs import COLUMNS, RunSpec, calibrated_threshold, cell_specs, run_experiment, run_experiments
 from uarrl.experiments.studies import critic_vs_return, load_grid, study_specs, summarize_study
@@ -298,7 +299,7 @@ def test_run_progress_reads_finished_runs_and_runs_under_way(setup, tmp_path):
     import subprocess
     import sys
 
-    params = load_runner().load_params(ROOT / "params/05_residual_rl.yaml", [["profile", "smoke"], ["seeds", "[0, 1]"]],
+    params = load_params(ROOT / "params/05_residual_rl.yaml", [["profile", "smoke"], ["seeds", "[0, 1]"]],
                                        ROOT / "params/profile.yaml")
     specs = cell_specs("lift-mlp", "rpl", "default", params)
     for spec in specs:  # a checkpoint at every episode's end
@@ -367,7 +368,7 @@ def test_a_study_summary_counts_steps_to_target_last_three_and_lowest(tmp_path):
 
 def test_the_study_grids_load_and_build_their_runs():
     grids = yaml.safe_load((ROOT / "studies/grids.yaml").read_text())
-    params = load_runner().load_params(ROOT / "params/05_residual_rl.yaml", [["profile", "paper"]],
+    params = load_params(ROOT / "params/05_residual_rl.yaml", [["profile", "paper"]],
                                        ROOT / "params/profile.yaml")
     for name in grids:
         grid = load_grid(ROOT / "studies/grids.yaml", name)

@@ -1,0 +1,54 @@
+"""A stage's parameters: its params file, the active budget profile's overrides, then the command line's.
+
+A params file may hold a ``profiles:`` mapping, profile name -> overrides of its top-level values (merged
+into nested mappings). The active profile is ``profile`` in ``params/profile.yaml`` unless the overrides
+name one. ``scripts/run_notebook.py`` (every DVC stage), the studies and the progress script read their
+settings here, so a notebook and a script see the same values.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+
+from uarrl.experiments.layout import PROFILES
+
+
+def read_yaml(path: Path) -> dict:
+    if not path.is_file():
+        raise FileNotFoundError(f"params file not found: {path}")
+    try:
+        params = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as err:
+        raise ValueError(f"params file {path} is not valid YAML: {err}") from None
+    if not isinstance(params, dict):
+        raise ValueError(f"params file {path} must hold a mapping of parameter names to values")
+    return params
+
+
+def merge(base: dict, overrides: dict) -> dict:
+    """``base`` with ``overrides`` applied; nested mappings are merged, everything else replaced."""
+    out = dict(base)
+    for key, value in overrides.items():
+        out[key] = merge(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+    return out
+
+
+def load_params(path: str | Path, overrides: list[list[str]], profile_file: str | Path) -> dict:
+    """A stage's parameters: the file's values, its active profile's overrides, then ``overrides``
+    (``[[name, YAML text], ...]``, as ``-p name value``)."""
+    path, profile_file = Path(path), Path(profile_file)
+    params = read_yaml(path)
+    cli = {name: yaml.safe_load(value) for name, value in overrides}
+    profile = cli["profile"] if "profile" in cli else read_yaml(profile_file).get("profile")
+    if profile not in PROFILES:
+        raise ValueError(f"unknown profile {profile!r} (from {profile_file} or -p profile); choose one of "
+                         f"{', '.join(PROFILES)}")
+    profiles = params.pop("profiles", {}) or {}
+    unknown = sorted(set(profiles) - set(PROFILES))
+    if not isinstance(profiles, dict) or unknown:
+        raise ValueError(f"params file {path}: `profiles` must map profile names ({', '.join(PROFILES)}) to "
+                         f"overrides; unknown: {', '.join(map(str, unknown))}")
+    params = merge(params, profiles.get(profile) or {})
+    return {**params, **cli, "profile": profile}
