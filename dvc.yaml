@@ -467,11 +467,15 @@ stages:
           cache: false
       - results/paper/lift_long_bounded.csv:
           cache: false
+      - docs/results/lift_long_bounded.md:
+          cache: false
       - figures/paper/lift_baselines_short.png:
           cache: false
       - figures/paper/lift_baselines_short.pdf:
           cache: false
       - results/paper/lift_baselines_short.csv:
+          cache: false
+      - docs/results/lift_baselines_short.md:
           cache: false
       - figures/paper/can_baselines_short.png:
           cache: false
@@ -479,11 +483,15 @@ stages:
           cache: false
       - results/paper/can_baselines_short.csv:
           cache: false
+      - docs/results/can_baselines_short.md:
+          cache: false
       - figures/paper/critic_ablation_long.png:
           cache: false
       - figures/paper/critic_ablation_long.pdf:
           cache: false
       - results/paper/critic_ablation_long.csv:
+          cache: false
+      - docs/results/critic_ablation_long.md:
           cache: false
 
   sensitivity_figure:  # the base policy under a fixed residual (studies/residual_sensitivity.py), from its CSV

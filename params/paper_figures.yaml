@@ -1,10 +1,12 @@
 # The paper-profile figures drawn from run records in git (stage paper_figures: scripts/paper_figures.py, seconds).
-# Each figure: panels {title: {curve label: [record globs, relative to the project root]}}; the seeds of a curve
+# Each figure: about (a paragraph for its page in docs/results/), panels {title: {curve label: [record globs, relative to the project root]}}; the seeds of a curve
 # may come from several cells. Optional: max_step (cut the curves there), target (a dotted line), panel_width,
 # legend_title, learner_copy {label: new label} (a copy of that curve with Policy Decorator's own protocol, the
 # residual always on: learner_success_rate), and a table: steps_to_target (per run), compare_at (steps, or
 # "common": the steps every curve has) or summarize (per curve, with target).
 lift_long_bounded:
+  about: >-
+    Lift, GMM base: ours and RPL with the residual bounded (a_b + 0.1 a_r), 3 seeds x 2e5 steps; the paper reaches ~1.0 by 2.5e5 with it unbounded. Seeds 0 and 1 of ours ran as the bounded-residual probe (condition scale0.1), seed 2 as long-bounded.
   panels:
     "Lift-MH, GMM base, a_c = a_b + 0.1 a_r":
       ours (distance): ["results/paper/lift_long_bounded/lift-gmm_ours-distance_*_s?.csv"]
@@ -13,6 +15,8 @@ lift_long_bounded:
   panel_width: 6
   table: {kind: steps_to_target, target: 0.95, path: results/paper/lift_long_bounded.csv}
 lift_baselines_short:
+  about: >-
+    Lift, GMM base, every method over its first 3e4 steps (3 seeds): ours and RPL bounded (a_b + 0.1 a_r), RPL unbounded, Policy Decorator under its own switch and with the residual always on, IBRL, IBRL-RPL.
   panels:
     "Lift-MH, GMM base, first 3e4 steps":
       ours (distance), a_b + 0.1 a_r: ["results/paper/lift_long_bounded/lift-gmm_ours-distance_*_s?.csv"]
@@ -26,6 +30,8 @@ lift_baselines_short:
   panel_width: 7
   table: {kind: compare_at, steps: [0, 10000, 20000, 30000], path: results/paper/lift_baselines_short.csv}
 can_baselines_short:
+  about: >-
+    Can, GMM and diffusion bases, every method over its first 1e4 steps (3 seeds): ours and RPL bounded (a_b + 0.1 a_r), Policy Decorator, IBRL, IBRL-RPL, DPPO.
   panels:
     "Can-MH, GMM base":
       ours (distance), a_b + 0.1 a_r: ["results/paper/can_baselines_short/can-gmm_ours-distance_*_s?.csv"]
@@ -45,6 +51,8 @@ can_baselines_short:
   panel_width: 6
   table: {kind: compare_at, steps: common, path: results/paper/can_baselines_short.csv}
 critic_ablation_long:
+  about: >-
+    The critic ablation without gating (RPL, the residual unbounded), 3 seeds x 5e4 steps: the combined-action critic Q(s, a_b + a_r) against the residual-action critic Q(s, a_r), on the stochastic GMM base and the deterministic MLP base.
   panels:
     "Lift, GMM base (stochastic)":
       combined Q(s, a_b + a_r): ["results/paper/critic_long/lift-gmm_rpl_critic-long_s?.csv"]

@@ -24,6 +24,8 @@ def test_the_stage_redraws_every_figure_and_its_table_from_the_records(tmp_path)
             ROOT / "figures/paper" / f"{name}.pdf").read_bytes(), f"figures/paper/{name}.pdf is stale: dvc repro paper_figures"
         path = figure["table"]["path"]
         pd.testing.assert_frame_equal(pd.read_csv(tmp_path / path), pd.read_csv(ROOT / path), obj=path)
+        page = f"docs/results/{name}.md"
+        assert (tmp_path / page).read_text() == (ROOT / page).read_text(), f"{page} is stale: dvc repro paper_figures"
 
 
 def test_a_curve_without_records_is_named(tmp_path):
@@ -39,7 +41,7 @@ def test_every_figure_the_readme_and_docs_show_is_a_pipeline_output():
 
     outs = re.findall(r"- (figures/[^:\s]+\.(?:png|pdf))", (ROOT / "dvc.yaml").read_text())
     patterns = [re.compile(re.sub(r"\\\$\\\{[a-z.]+\\\}", "[^/]+", re.escape(out))) for out in outs]
-    shown = {m.removeprefix("../") for page in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    shown = {m.removeprefix("../") for page in [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
              for m in re.findall(r"(?:\.\./)?figures/[\w./-]+\.(?:png|pdf)", page.read_text())}
     assert len(shown) > 5
     missing = sorted(f for f in shown if not any(p.fullmatch(f) for p in patterns))
