@@ -51,7 +51,6 @@ from uarrl.schedules import Constant, ExponentialDecay
 from uarrl.utils import check_number, from_params, map_jobs, package_imports
 
 
-
 def code_version() -> str:
     """A hash of every module of the package a run imports: a checkpoint from other code is stale."""
     package = Path(uarrl.__file__).parent
