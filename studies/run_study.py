@@ -24,6 +24,8 @@ from dataclasses import asdict
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+from uarrl import methods  # noqa: E402
+from uarrl.agent import SACConfig  # noqa: E402
 from uarrl.experiments.layout import Layout  # noqa: E402
 from uarrl.experiments.params import load_params  # noqa: E402
 from uarrl.experiments.runs import run_experiments  # noqa: E402
@@ -57,7 +59,7 @@ def main() -> None:
     else:
         run_experiments(specs, layout, workers=args.workers, device=args.device)
     for spec in specs:
-        if spec.method in ("ours", "rpl", "policy-decorator"):  # the ResidualSAC learners
+        if methods.get(spec.method).config is SACConfig:  # ResidualSAC learners, whose critic critic_vs_return reads
             with atomic_path(layout.runs / spec.cell / f"critic_{spec.run_id}.csv") as tmp:
                 critic_vs_return(layout.checkpoints / f"{spec.run_id}.pt").to_csv(tmp, index=False, float_format="%.5g")
     print(f"records in {layout.runs}; summarize with: python studies/summarize.py {args.grid}")
