@@ -136,7 +136,7 @@ def test_every_cell_and_condition_of_the_params_builds_valid_run_specs(profile):
 
     settings = load_params(ROOT / "params/05_residual_rl.yaml", [["profile", profile]],
                            ROOT / "params/profile.yaml")  # notebook 05's parameters, as it reads them
-    cells = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["runs"]["foreach"].values()
+    cells = yaml.safe_load((ROOT / "params/cells.yaml").read_text())["cells"].values()
     built = 0
     for cell in cells:
         for condition in settings["conditions"]:
@@ -171,6 +171,39 @@ def test_the_run_cells_track_every_value_of_their_params_file():
     assert {"total_steps.${item.base}", "decay_rate.${item.base}", "conditions.${item.condition}",
             "profiles.${profile}"} <= set(tracked)
     assert sorted(params["profiles"]) == sorted(PROFILES)  # DVC refuses a stage whose profiles.<active> is missing
+
+
+def leaves(value):
+    """The string values (not keys) of a params tree: the cells a figure's panels name."""
+    if isinstance(value, dict):
+        return {leaf for v in value.values() for leaf in leaves(v)}
+    if isinstance(value, list):
+        return {leaf for v in value for leaf in leaves(v)}
+    return {value} if isinstance(value, str) else set()
+
+
+FIGURE_STAGES = {"critic_ablation": "06_critic_ablation", "threshold_ablations": "07_threshold_ablations",
+                 "kitchen_figures": "08_kitchen", "figures": "09_figures"}
+
+
+@pytest.mark.parametrize("stage", FIGURE_STAGES)
+def test_a_figure_stage_depends_on_exactly_the_cells_its_params_draw(stage):
+    """A cell drawn but not a dependency would leave the figure stale after that cell reran; one named in the
+    panels but not in params/cells.yaml would have no stage to make it."""
+    cells = yaml.safe_load((ROOT / "params/cells.yaml").read_text())["cells"]
+    drawn = leaves(yaml.safe_load((ROOT / f"params/{FIGURE_STAGES[stage]}.yaml").read_text()))
+    deps = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"][stage]["deps"]
+    prefix = "results/${profile}/runs/"
+    assert drawn and drawn <= set(cells), f"cells drawn by {stage} but not in params/cells.yaml: {drawn - set(cells)}"
+    assert {d.removeprefix(prefix) for d in deps if d.startswith(prefix)} == drawn
+
+
+def test_every_cell_is_named_by_its_base_method_and_condition():
+    """The stage name runs@<cell> and the records' folder are the cell's name: it must say what runs there."""
+    cells = yaml.safe_load((ROOT / "params/cells.yaml").read_text())["cells"]
+    for name, cell in cells.items():
+        suffix = "" if cell["condition"] == "default" else f"_{cell['condition']}"
+        assert name == f"{cell['base']}_{cell['method']}{suffix}"
 
 
 @pytest.mark.parametrize("damage, message", [

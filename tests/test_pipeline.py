@@ -21,7 +21,7 @@ FIGURES = ("figures", "critic_ablation", "threshold_ablations")
 @pytest.fixture(scope="module")
 def project(tmp_path_factory):
     project = smoke_project(tmp_path_factory.mktemp("project"), "calibration_robosuite")
-    cells = yaml.safe_load((project / "dvc.yaml").read_text())["stages"]["runs"]["foreach"]
+    cells = yaml.safe_load((project / "params/cells.yaml").read_text())["cells"]
     run_stages(project, [f"runs@{key}" for key, cell in cells.items() if not cell["base"].startswith("kitchen")])
     ran = run_stages(project, list(FIGURES))
     assert sorted(ran) == sorted(FIGURES)  # every cell found up to date, those of the copy included
