@@ -238,19 +238,19 @@ stages:
         - params/profile.yaml:
             - profile
         - params/05_residual_rl.yaml:
-            - seeds
-            - total_steps.${item.base}
-            - eval_every
-            - eval_episodes
-            - decay_rate.${item.base}
-            - checkpoint_every
-            - horizon
-            - sac
-            - sac_by_base
-            - policy_decorator
-            - ibrl
-            - dppo
-            - conditions.${item.condition}
+            - run.seeds
+            - run.total_steps.${item.base}
+            - run.eval_every
+            - run.eval_episodes
+            - run.decay_rate.${item.base}
+            - run.checkpoint_every
+            - run.horizon
+            - run.sac
+            - run.sac_by_base
+            - run.policy_decorator
+            - run.ibrl
+            - run.dppo
+            - run.conditions.${item.condition}
             - target_success
             - workers
             - device

@@ -39,21 +39,23 @@
 # %% tags=["parameters"]
 base = "lift-gmm"  # a base policy of notebook 03
 method = "ours-distance"  # ours-distance | ours-ensemble | rpl | policy-decorator | ibrl | ibrl-rpl
-condition = "default"  # a key of `conditions`
-seeds = [0, 1]
+condition = "default"  # a key of run["conditions"]
+run = {  # the cell's settings (params/05_residual_rl.yaml's `run`, merged with its profile's)
+    "seeds": [0, 1],
+    "total_steps": {"lift-gmm": 4000},  # env steps per run, by base policy (or one number for every base)
+    "eval_every": 2000,
+    "eval_episodes": 10,
+    "decay_rate": {"lift-gmm": 1600},  # Eq. 6, by base policy
+    "checkpoint_every": 10000,
+    "horizon": None,  # None: the task's own; the smoke profile shortens episodes
+    "sac": {},  # overrides of uarrl.agent.SACConfig
+    "sac_by_base": {},  # base policy -> its own SACConfig overrides (the paper's Kitchen networks)
+    "policy_decorator": {"residual_scale": {"lift-gmm": 0.1}, "H": {"lift-gmm": 400000}},  # alpha and H by base policy
+    "ibrl": {},  # overrides of uarrl.baselines.ibrl.IBRLConfig
+    "dppo": {},  # overrides of uarrl.baselines.dppo.DPPOConfig
+    "conditions": {"default": {}},  # condition -> overrides of the run spec
+}
 only_seeds = None  # e.g. [2]: run only these of the cell's seeds now (a long cell split over sessions)
-total_steps = {"lift-gmm": 4000}  # env steps per run, by base policy (or one number for every base)
-eval_every = 2000
-eval_episodes = 10
-decay_rate = {"lift-gmm": 1600}  # Eq. 6, by base policy
-checkpoint_every = 10000
-horizon = None  # None: the task's own; the smoke profile shortens episodes
-sac = {}  # overrides of uarrl.agent.SACConfig
-sac_by_base = {}  # base policy -> its own SACConfig overrides (the paper's Kitchen networks)
-policy_decorator = {"residual_scale": {"lift-gmm": 0.1}, "H": {"lift-gmm": 400000}}  # alpha and H by base policy
-ibrl = {}  # overrides of uarrl.baselines.ibrl.IBRLConfig
-dppo = {}  # overrides of uarrl.baselines.dppo.DPPOConfig
-conditions = {"default": {}}  # condition -> overrides of the run spec
 target_success = 0.95  # report the first evaluation at or above this
 workers = 2  # runs side by side in worker processes
 device = "auto"
@@ -73,10 +75,7 @@ from uarrl.plotting import learning_curves, save_figure, stamp
 
 sns.set_theme(style="whitegrid")
 layout = Layout(profile, root)
-specs = cell_specs(base, method, condition, dict(
-    seeds=seeds, total_steps=total_steps, eval_every=eval_every, eval_episodes=eval_episodes,
-    decay_rate=decay_rate, checkpoint_every=checkpoint_every, sac=sac, sac_by_base=sac_by_base, conditions=conditions,
-    policy_decorator=policy_decorator, ibrl=ibrl, dppo=dppo, horizon=horizon), only_seeds)
+specs = cell_specs(base, method, condition, run, only_seeds)
 cell = specs[0].cell
 settings = ["sac", "ibrl", "dppo"]  # method settings, shown as text
 pd.DataFrame([vars(s) for s in specs]).drop(columns=settings).assign(**{k: str(getattr(specs[0], k)) for k in settings})

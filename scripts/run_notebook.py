@@ -7,7 +7,8 @@ The .py source (jupytext percent format) is the notebook's source of truth; it i
 in memory, run with the notebook's own folder as working directory (as in JupyterLab), and the
 executed notebook is written to a temporary file first and renamed when the run succeeded
 (:func:`uarrl.io.atomic_path`).
-``-p`` values are parsed as YAML (``-p total_steps 100``, ``-p device cpu``).
+``-p`` values are parsed as YAML (``-p device cpu``); a mapping merges into the file's
+(``-p run "{total_steps: 100}"`` changes one of notebook 05's run settings).
 
 Budget profiles (:func:`uarrl.experiments.params.load_params`): a params file may hold a ``profiles:``
 mapping, profile name -> overrides of its top-level values. The active profile is ``profile`` in
@@ -41,14 +42,14 @@ from uarrl.io import atomic_path  # noqa: E402
 
 
 def declared_parameters(notebook, source: Path) -> set[str]:
-    """The names its cell tagged 'parameters' assigns, one ``name = value`` per line."""
+    """The names its cell tagged 'parameters' assigns, one ``name = value`` per unindented line."""
     cells = [c for c in notebook.cells if "parameters" in c.get("metadata", {}).get("tags", [])]
     if not cells:
         sys.exit(f"{source} has no cell tagged 'parameters'")
     declared = set()
     for line in cells[0].source.splitlines():
         name = line.split("=")[0].strip()
-        if "=" in line and name.isidentifier():
+        if "=" in line and name.isidentifier() and not line[:1].isspace():
             declared.add(name)
     return declared
 

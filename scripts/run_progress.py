@@ -10,7 +10,7 @@ on another base policy file, are named and left out; those of other learning cod
 ``--out`` also writes the records of each seed found to ``DIR/<run_id>.csv`` and the table of
 steps to the target to ``DIR/<cell>_steps_to_target.csv`` (one folder can gather the cells of an
 ablation). The cell's settings come from params/05_residual_rl.yaml, with the ``-p`` overrides
-the cell's notebook was run with (as ``scripts/run_notebook.py`` takes them: ``-p seeds "[0, 1]"``).
+the cell's notebook was run with (as ``scripts/run_notebook.py`` takes them: ``-p run "{seeds: [0, 1]}"``).
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ if __name__ == "__main__":
     params = load_params(ROOT / "params/05_residual_rl.yaml", overrides, ROOT / "params/profile.yaml")
     layout = Layout(params["profile"], args.root)
     frames = []
-    for spec in cell_specs(args.base, args.method, args.condition, params):
+    for spec in cell_specs(args.base, args.method, args.condition, params["run"]):
         try:
             frame, state = run_records(spec, layout)
         except (FileNotFoundError, ValueError) as err:

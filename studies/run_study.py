@@ -50,7 +50,7 @@ def main() -> None:
     grid = load_grid(HERE / "grids.yaml", args.grid)
     code = HERE.parent
     params = load_params(code / "params/05_residual_rl.yaml", [["profile", "paper"]], code / "params/profile.yaml")
-    specs = study_specs(grid, params, args.seeds, args.steps, args.only)
+    specs = study_specs(grid, params["run"], args.seeds, args.steps, args.only)
     layout = Layout("paper", args.root, study=args.grid)
     print(f"{len(specs)} runs of {args.grid}:", " ".join(s.run_id for s in specs), flush=True)
     if args.stopped:

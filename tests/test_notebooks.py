@@ -115,6 +115,8 @@ def test_the_active_profile_overrides_the_params(tmp_path):
                                                        "profile": "quick"}
     assert load_params(params, [["profile", "paper"]], profile)["seeds"] == [0, 1, 2]
     assert load_params(params, [["profile", "smoke"], ["seeds", "[7]"]], profile)["seeds"] == [7]
+    merged = load_params(params, [["profile", "paper"], ["budget", "{can: 7}"]], profile)  # a mapping merges
+    assert merged["budget"] == {"lift": 500, "can": 7}
     with pytest.raises(ValueError, match="unknown profile 'fast'"):
         load_params(params, [["profile", "fast"]], profile)
     params.write_text("seeds: [0]\nprofiles:\n  qiuck: {seeds: [1]}\n")
@@ -135,7 +137,7 @@ def test_every_cell_and_condition_of_the_params_builds_valid_run_specs(profile):
     from uarrl.experiments.params import load_params
 
     settings = load_params(ROOT / "params/05_residual_rl.yaml", [["profile", profile]],
-                           ROOT / "params/profile.yaml")  # notebook 05's parameters, as it reads them
+                           ROOT / "params/profile.yaml")["run"]  # notebook 05's run settings, as it reads them
     cells = yaml.safe_load((ROOT / "params/cells.yaml").read_text())["cells"].values()
     built = 0
     for cell in cells:
@@ -168,7 +170,8 @@ def test_the_run_cells_track_every_value_of_their_params_file():
                    if "params/05_residual_rl.yaml" in entry)
     params = yaml.safe_load((ROOT / "params/05_residual_rl.yaml").read_text())
     assert sorted({key.split(".")[0] for key in tracked}) == sorted(params)
-    assert {"total_steps.${item.base}", "decay_rate.${item.base}", "conditions.${item.condition}",
+    assert sorted({key.split(".")[1] for key in tracked if key.startswith("run.")}) == sorted(params["run"])
+    assert {"run.total_steps.${item.base}", "run.decay_rate.${item.base}", "run.conditions.${item.condition}",
             "profiles.${profile}"} <= set(tracked)
     assert sorted(params["profiles"]) == sorted(PROFILES)  # DVC refuses a stage whose profiles.<active> is missing
 

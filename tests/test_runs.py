@@ -299,15 +299,15 @@ def test_run_progress_reads_finished_runs_and_runs_under_way(setup, tmp_path):
     import subprocess
     import sys
 
-    params = load_params(ROOT / "params/05_residual_rl.yaml", [["profile", "smoke"], ["seeds", "[0, 1]"]],
-                                       ROOT / "params/profile.yaml")
-    specs = cell_specs("lift-mlp", "rpl", "default", params)
+    params = load_params(ROOT / "params/05_residual_rl.yaml", [["profile", "smoke"], ["run", "{seeds: [0, 1]}"]],
+                         ROOT / "params/profile.yaml")
+    specs = cell_specs("lift-mlp", "rpl", "default", params["run"])
     for spec in specs:  # a checkpoint at every episode's end
         run_experiment(dataclasses.replace(spec, checkpoint_every=1), setup, device="cpu", progress=False)
     csv = setup.runs / specs[1].cell / f"{specs[1].run_id}.csv"
     csv.unlink()  # seed 1 as if still running: only its checkpoint is there
     result = subprocess.run([sys.executable, str(ROOT / "scripts/run_progress.py"), "lift-mlp", "rpl", "--profile",
-                             "smoke", "--root", str(setup.root), "--out", str(tmp_path), "-p", "seeds", "[0, 1]"],
+                             "smoke", "--root", str(setup.root), "--out", str(tmp_path), "-p", "run", "{seeds: [0, 1]}"],
                             capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert "lift-mlp_rpl_s0 (finished" in result.stdout and "lift-mlp_rpl_s1 (under way" in result.stdout
@@ -369,7 +369,7 @@ def test_a_study_summary_counts_steps_to_target_last_three_and_lowest(tmp_path):
 def test_the_study_grids_load_and_build_their_runs():
     grids = yaml.safe_load((ROOT / "studies/grids.yaml").read_text())
     params = load_params(ROOT / "params/05_residual_rl.yaml", [["profile", "paper"]],
-                                       ROOT / "params/profile.yaml")
+                         ROOT / "params/profile.yaml")["run"]
     for name in grids:
         grid = load_grid(ROOT / "studies/grids.yaml", name)
         specs = study_specs(grid, params)

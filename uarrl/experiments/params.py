@@ -1,7 +1,7 @@
 """A stage's parameters: its params file, the active budget profile's overrides, then the command line's.
 
 A params file may hold a ``profiles:`` mapping, profile name -> overrides of its top-level values (merged
-into nested mappings). The active profile is ``profile`` in ``params/profile.yaml`` unless the overrides
+into nested mappings, as the command line's are). The active profile is ``profile`` in ``params/profile.yaml`` unless the overrides
 name one. ``scripts/run_notebook.py`` (every DVC stage), the studies and the progress script read their
 settings here, so a notebook and a script see the same values.
 """
@@ -37,7 +37,8 @@ def merge(base: dict, overrides: dict) -> dict:
 
 def load_params(path: str | Path, overrides: list[list[str]], profile_file: str | Path) -> dict:
     """A stage's parameters: the file's values, its active profile's overrides, then ``overrides``
-    (``[[name, YAML text], ...]``, as ``-p name value``)."""
+    (``[[name, YAML text], ...]``, as ``-p name value``; a mapping is merged like a profile's:
+    ``-p run "{total_steps: 100}"`` changes that one setting of ``run``)."""
     path, profile_file = Path(path), Path(profile_file)
     params = read_yaml(path)
     cli = {name: yaml.safe_load(value) for name, value in overrides}
@@ -51,4 +52,4 @@ def load_params(path: str | Path, overrides: list[list[str]], profile_file: str 
         raise ValueError(f"params file {path}: `profiles` must map profile names ({', '.join(PROFILES)}) to "
                          f"overrides; unknown: {', '.join(map(str, unknown))}")
     params = merge(params, profiles.get(profile) or {})
-    return {**params, **cli, "profile": profile}
+    return {**merge(params, cli), "profile": profile}

@@ -48,10 +48,10 @@ def load_grid(path: str | Path, name: str) -> dict:
     return grid
 
 
-def study_specs(grid: dict, params: dict, seeds: list[int] | None = None, steps: int | None = None,
+def study_specs(grid: dict, settings: dict, seeds: list[int] | None = None, steps: int | None = None,
                 only: list[str] | None = None) -> list[RunSpec]:
-    """The run specs of ``grid`` (every method x setting x seed) on notebook 05's ``params``
-    (the paper profile's: the decay rate, the baselines' settings); ``seeds``, ``steps`` and
+    """The run specs of ``grid`` (every method x setting x seed) on notebook 05's run ``settings``
+    (the paper profile's ``run``: the decay rate, the baselines' settings); ``seeds``, ``steps`` and
     ``only`` (setting names) narrow or lengthen it from the command line."""
     settings_ = grid["settings"]
     if only and (unknown := sorted(set(only) - set(settings_))):
@@ -62,7 +62,7 @@ def study_specs(grid: dict, params: dict, seeds: list[int] | None = None, steps:
     if steps is not None:
         run["total_steps"] = steps
     conditions = {name: {**run, **(overrides or {})} for name, overrides in settings_.items()}
-    cell_settings = {**params, "conditions": conditions}
+    cell_settings = {**settings, "conditions": conditions}
     return [spec for method in grid["methods"] for name in settings_ if not only or name in only
             for spec in cell_specs(grid["base"], method, name, cell_settings)]
 
