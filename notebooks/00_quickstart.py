@@ -43,7 +43,6 @@ figures_dir = "../runs/scratch/figures"
 results_path = "../runs/scratch/quickstart.json"
 
 # %%
-import json
 import time
 from pathlib import Path
 
@@ -57,8 +56,10 @@ from uarrl.agent import SACConfig
 from uarrl.algorithm import RunConfig, run
 from uarrl.episodes import evaluate, play_episode
 from uarrl.gating import UncertaintyGate
+from uarrl.io import write_json
 from uarrl.envs import make, make_demonstrations
 from uarrl.envs.point_gap import draw
+from uarrl.plotting import save_figure
 from uarrl.policies import GaussianMLPPolicy, train_bc
 from uarrl.schedules import ExponentialDecay
 from uarrl.uncertainty import DistanceToData, calibrate
@@ -78,7 +79,6 @@ if not 0 < quantile < 1:
 
 sns.set_theme(style="whitegrid")
 figures = Path(figures_dir)
-figures.mkdir(parents=True, exist_ok=True)
 seed_everything(seed)
 
 
@@ -122,7 +122,7 @@ axes[1].set(title="behaviour cloning", xlabel="gradient step", ylabel="negative 
 plot_paths(axes[2], rollouts(),
            f"base policy rollouts (success {base_eval['success_rate']:.2f})")
 fig.tight_layout()
-fig.savefig(figures / "quickstart_base_policy.png", dpi=120)
+save_figure(fig, figures / "quickstart_base_policy", dpi=120, formats=("png",))
 
 # %% [markdown]
 # The base policy is reliable from the middle and fails from the edges, where it never learned
@@ -154,7 +154,7 @@ for ax, step in zip(axes[1:], (0, decay_rate)):
     draw(ax)
     ax.set_title(f"step {step}: $\\tau$ = {tau:.3f}\n(orange: gate open, $a_b + a_r$ executed)")
 fig.tight_layout()
-fig.savefig(figures / "quickstart_uncertainty.png", dpi=120)
+save_figure(fig, figures / "quickstart_uncertainty", dpi=120, formats=("png",))
 
 # %% [markdown]
 # ## 3. Algorithm 1
@@ -184,7 +184,7 @@ axes[2].plot(curve.step, curve.tau, color="tab:orange")
 axes[2].set(xlabel="environment steps", ylabel=r"$\tau$", title=r"threshold, Eq. 6")
 fig.suptitle(f"PointGap, seed {seed}, {eval_episodes} evaluation episodes per point")
 fig.tight_layout()
-fig.savefig(figures / "quickstart_learning_curve.png", dpi=120)
+save_figure(fig, figures / "quickstart_learning_curve", dpi=120, formats=("png",))
 
 # %% [markdown]
 # The dip right after learning starts is the residual exploring where the gate is open; as the
@@ -199,7 +199,7 @@ plot_paths(axes[0], rollouts(), "base policy")
 plot_paths(axes[1], rollouts(agent, UncertaintyGate(metric, schedule)),  # Eq. 5 with tau at the last step
            f"base + residual after {total_steps} steps")
 fig.tight_layout()
-fig.savefig(figures / "quickstart_rollouts.png", dpi=120)
+save_figure(fig, figures / "quickstart_rollouts", dpi=120, formats=("png",))
 
 result = {
     "seed": seed,
@@ -210,8 +210,7 @@ result = {
     "final_base_action_fraction": records[-1]["base_action_fraction"],
     "curve": [{k: r[k] for k in ("step", "success_rate", "base_action_fraction", "tau")} for r in records],
 }
-Path(results_path).parent.mkdir(parents=True, exist_ok=True)
-Path(results_path).write_text(json.dumps(result, indent=2) + "\n")
+write_json(results_path, result)
 print(f"base {result['base_success_rate']:.2f} -> {result['final_success_rate']:.2f} "
       f"after {total_steps} steps ({minutes:.1f} min)")
 

@@ -34,8 +34,6 @@ profile = "quick"  # budget profile (params/profile.yaml): its folders hold ever
 root = ".."  # the project root, seen from notebooks/
 
 # %%
-import json
-from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -45,12 +43,12 @@ import seaborn as sns
 from uarrl.datasets import load_robomimic
 from uarrl.datasets.generate import generate
 from uarrl.experiments.layout import Layout
+from uarrl.io import write_json
+from uarrl.plotting import save_figure
 
 sns.set_theme(style="whitegrid")
 layout = Layout(profile, root)
 data, figures, results = layout.data, layout.figures, layout.results
-for folder in (data, figures, results):
-    folder.mkdir(parents=True, exist_ok=True)
 
 # %% [markdown]
 # ## 1. Generate
@@ -116,10 +114,10 @@ sns.violinplot(data=long, x="action", y="value", hue="operators", palette=palett
 ax.set(title="action distributions (OSC pose deltas and gripper, normalised to [-1, 1])")
 fig.suptitle(f"{task}: {len(np.unique(ph['episode']))} PH and {len(np.unique(mh['episode']))} MH demonstrations")
 fig.tight_layout()
-fig.savefig(figures / f"demonstrations_{task}.png", dpi=110)
+save_figure(fig, figures / f"demonstrations_{task}", dpi=110, formats=("png",))
 
 # %%
-(results / f"demonstrations_{task}.json").write_text(json.dumps(summaries, indent=2) + "\n")
+write_json(results / f"demonstrations_{task}.json", summaries)
 
 # %% [markdown]
 # ## Summary

@@ -37,7 +37,6 @@ profile = "quick"  # budget profile (params/profile.yaml): its folders hold ever
 root = ".."  # the project root, seen from notebooks/
 
 # %%
-import json
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -47,12 +46,12 @@ import seaborn as sns
 from uarrl.datasets import load_kitchen
 from uarrl.datasets.generate_kitchen import KINDS, generate_kitchen
 from uarrl.experiments.layout import Layout
+from uarrl.io import write_json
+from uarrl.plotting import save_figure
 
 sns.set_theme(style="whitegrid")
 layout = Layout(profile, root)
 data, figures, results = layout.data, layout.figures, layout.results
-for folder in (data, figures, results):
-    folder.mkdir(parents=True, exist_ok=True)
 if sorted(episodes) != sorted(KINDS):
     raise ValueError(f"episodes must give a number for each of {KINDS}, got {episodes}")
 
@@ -85,10 +84,10 @@ sns.countplot(data=returns, x="return", hue="dataset", hue_order=list(KINDS), or
 axes[1].set(title="targets completed per episode (0-4)", xlabel="episode return")
 fig.suptitle(", ".join(f"{kind}: {s['episodes']} episodes, {s['steps']} steps" for kind, s in summaries.items()))
 fig.tight_layout()
-fig.savefig(figures / "demonstrations_kitchen.png", dpi=110)
+save_figure(fig, figures / "demonstrations_kitchen", dpi=110, formats=("png",))
 
 # %%
-(results / "demonstrations_kitchen.json").write_text(json.dumps(summaries, indent=2) + "\n")
+write_json(results / "demonstrations_kitchen.json", summaries)
 
 # %% [markdown]
 # ## Summary

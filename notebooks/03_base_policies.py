@@ -44,9 +44,7 @@ profile = "quick"  # budget profile (params/profile.yaml): its folders hold ever
 root = ".."  # the project root, seen from notebooks/
 
 # %%
-import json
 import time
-from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -59,13 +57,12 @@ from uarrl.evaluation import mean_interval, success_interval
 from uarrl.experiments.base_policies import (PAPER_BASE_SCORE, PAPER_BASE_SUCCESS, BasePolicySpec, dataset_label,
                                              train_base_policy)
 from uarrl.experiments.layout import Layout
-from uarrl.io import atomic_path
+from uarrl.io import write_json
+from uarrl.plotting import save_figure
 
 sns.set_theme(style="whitegrid")
 layout = Layout(profile, root)
 checkpoints, figures, results = layout.base_policies, layout.figures, layout.results / "base_policies"
-for folder in (checkpoints, figures, results):
-    folder.mkdir(parents=True, exist_ok=True)
 if name not in policies:
     raise ValueError(f"no base policy named {name!r} in the params; choose from {sorted(policies)}")
 spec = BasePolicySpec.from_params(name, policies[name])
@@ -161,11 +158,10 @@ for x, (label, value, lo, hi, reference) in enumerate(bars):
 axes[1].set(xlim=(-1, len(bars)), ylim=(0, 1.05), title=f"{eval_episodes} episodes, 95% interval")
 axes[1].set_xticks(range(len(bars)), [label for label, *_ in bars])
 fig.tight_layout()
-fig.savefig(figures / f"base_policy_{name}.png", dpi=110)
+save_figure(fig, figures / f"base_policy_{name}", dpi=110, formats=("png",))
 
 # %%
-with atomic_path(results / f"{name}.json") as tmp:
-    Path(tmp).write_text(json.dumps(summary, indent=2) + "\n")
+write_json(results / f"{name}.json", summary)
 
 # %% [markdown]
 # ## Summary

@@ -42,7 +42,6 @@ root = ".."  # the project root, seen from notebooks/
 
 # %%
 import json
-from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -55,7 +54,8 @@ from uarrl.experiments.calibration import (PAPER_U, along_episodes, make_metric,
                                            threshold_from_rollouts)
 from uarrl.experiments.layout import Layout
 from uarrl.experiments.results import write_rows
-from uarrl.io import atomic_path
+from uarrl.io import write_json
+from uarrl.plotting import save_figure
 from uarrl.policies import Ensemble, load_policy
 
 sns.set_theme(style="whitegrid")
@@ -64,8 +64,6 @@ if family not in policies:
 policies = policies[family]
 layout = Layout(profile, root)
 checkpoints, figures, results = layout.base_policies, layout.figures, layout.results
-for folder in (figures, layout.calibrations):
-    folder.mkdir(parents=True, exist_ok=True)
 
 # %% [markdown]
 # ## 1. Where the base policies start
@@ -97,7 +95,7 @@ ax.set_xticks(x, [f"{n}\n{d}" for n, d in zip(base_table.index, base_table["data
 ax.set(ylim=(0, 1.05), ylabel="success rate (kitchen: normalized reward)", title="base policies over "
        f"{int(base_table['episodes'].iloc[0])} episodes (black: the paper's)")
 fig.tight_layout()
-fig.savefig(figures / f"base_policies_{family}.png", dpi=110)
+save_figure(fig, figures / f"base_policies_{family}", dpi=110, formats=("png",))
 base_table.assign(paper=shown["paper"], train_s=[s["train_s"] for s in summaries.values()])
 
 # %% [markdown]
@@ -168,7 +166,7 @@ for (name, metric_name), (ax_hist, ax_time) in zip(shown, axes):
     ax_time.axhline(threshold, color="black", ls="--")
     ax_time.set(yscale="log", xlabel="env step", ylabel="U(s)", title=f"{name}: U along 12 episodes (--: U)")
 fig.tight_layout()
-fig.savefig(figures / f"uncertainty_calibration_{family}.png", dpi=100)
+save_figure(fig, figures / f"uncertainty_calibration_{family}", dpi=100, formats=("png",))
 
 # %% [markdown]
 # ## 4. U per task, beside the paper's
@@ -183,8 +181,7 @@ table[["policy", "metric", "U", "paper_U", "median_U_heldout", "median_U_success
 write_rows(results / f"calibration_{family}.csv", table, key=["policy", "metric"])  # other policies' rows stay
 for name in policies:  # one file per base policy: its runs depend on it alone
     U = {m: float(t) for (n, m), (_, _, t, _) in measured.items() if n == name}
-    with atomic_path(layout.calibration(name)) as tmp:
-        Path(tmp).write_text(json.dumps({"quantile": quantile, "U": U}, indent=2) + "\n")
+    write_json(layout.calibration(name), {"quantile": quantile, "U": U})
 
 # %% [markdown]
 # ## Summary

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import glob
+import json
 import os
 import tempfile
 from contextlib import contextmanager
@@ -34,6 +35,12 @@ def atomic_path(path: str | Path, suffix: str = ".tmp"):
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def write_json(path: str | Path, obj) -> None:
+    """``obj`` as indented JSON at ``path``, complete or not at all."""
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text(json.dumps(obj, indent=2) + "\n")
 
 
 def atomic_torch_save(obj, path: str | Path) -> None:

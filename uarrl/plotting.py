@@ -45,6 +45,14 @@ def panel_figure(frame: pd.DataFrame, panels: dict[str, dict[str, str]], profile
     return fig
 
 
+def base_lines(ax, base: float, paper: float | None = None) -> None:
+    """Mark a panel's base policy alone (dashed) and the paper's base, where it reports one (dotted)."""
+    ax.axhline(base, color="black", ls="--", lw=1, label=f"base policy ({base:.2f})")
+    if paper is not None:
+        ax.axhline(paper, color="grey", ls=":", lw=1.5, label=f"paper's base ({paper:.2f})")
+    ax.legend(fontsize=7, ncol=3, loc="upper center")  # in rows along the top: a column of seven curves hid them
+
+
 def budget_label(frame: pd.DataFrame) -> str:
     seeds = frame.groupby("cell")["seed"].nunique()
     count = f"{seeds.min()}" if seeds.min() == seeds.max() else f"{seeds.min()}-{seeds.max()}"
@@ -58,10 +66,11 @@ def stamp(fig, profile: str, frame: pd.DataFrame) -> None:
              ha="right", va="bottom", fontsize=7, color="0.4")
 
 
-def save_figure(fig, path_stem: str | Path, dpi: int = 120) -> list[Path]:
-    """Write ``<stem>.png`` and ``<stem>.pdf``, each to a temporary file first; equal figures give equal files."""
+def save_figure(fig, path_stem: str | Path, dpi: int = 120, formats: tuple[str, ...] = ("png", "pdf")) -> list[Path]:
+    """Write ``<stem>.png`` and ``<stem>.pdf`` (or ``formats``), each to a temporary file first; equal figures give
+    equal files."""
     paths = []
-    for ext in ("png", "pdf"):
+    for ext in formats:
         path = Path(f"{path_stem}.{ext}")
         with atomic_path(path) as tmp:
             # no creation date in the PDF: the same figure gives the same bytes, so a redraw shows no diff
