@@ -254,6 +254,7 @@ stages:
             - target_success
             - workers
             - device
+            - study
             - profiles.${profile}
       outs:
         - runs/${profile}/notebooks/05_${key}.ipynb
@@ -415,6 +416,14 @@ stages:
       - results/paper/lift_baselines_short
       - results/paper/can_baselines_short
       - results/paper/critic_long
+      - results/paper/kitchen_complete_short
+      - results/paper/kitchen_partial_short
+      - results/paper/kitchen_mixed_short
+      - uarrl/experiments/base_policies.py  # the paper's base levels
+      - results/paper/base_policies/lift-gmm.json
+      - results/paper/base_policies/kitchen-complete-diffusion.json
+      - results/paper/base_policies/kitchen-partial-diffusion.json
+      - results/paper/base_policies/kitchen-mixed-diffusion.json
     params:
       - params/paper_figures.yaml:
     outs:
@@ -449,6 +458,22 @@ stages:
       - results/paper/critic_ablation_long.csv:
           cache: false
       - docs/results/critic_ablation_long.md:
+          cache: false
+      - figures/paper/kitchen_complete_short.png:
+          cache: false
+      - figures/paper/kitchen_complete_short.pdf:
+          cache: false
+      - results/paper/kitchen_complete_short.csv:
+          cache: false
+      - docs/results/kitchen_complete_short.md:
+          cache: false
+      - figures/paper/kitchen_ablation_short.png:
+          cache: false
+      - figures/paper/kitchen_ablation_short.pdf:
+          cache: false
+      - results/paper/kitchen_ablation_short.csv:
+          cache: false
+      - docs/results/kitchen_ablation_short.md:
           cache: false
 
   sensitivity_figure:  # the base policy under a fixed residual (studies/residual_sensitivity.py), from its CSV

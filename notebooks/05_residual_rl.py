@@ -33,8 +33,10 @@
 # only, Eq. 7), `tau-minimum`, `tau-constant`, `decay-fast`, `decay-slow`, `long` (the Lift
 # run to 0.95 success), `long-bounded` (the same with the residual bounded, $a_b + 0.1 a_r$)
 # or `short` (3 seeds x 2e4 steps: the Kitchen Complete run this machine allows).
-# The budgets come from the profile (`params/profile.yaml`) through `params/05_residual_rl.yaml`. Each seed writes `results/<profile>/runs/<cell>/<run_id>.csv`
-# and checkpoints to `runs/<profile>/rl/`, so an interrupted stage resumes where it stopped.
+# The budgets come from the profile (`params/profile.yaml`) through `params/05_residual_rl.yaml`. In the
+# pipeline each seed writes `results/<profile>/runs/<cell>/<run_id>.csv` and checkpoints to `runs/<profile>/rl/`,
+# so an interrupted stage resumes where it stopped; run here by hand (`study = "scratch"`), the same files go to
+# `results/<profile>/studies/scratch/records/` and `runs/<profile>/studies/scratch/`, apart from the pipeline's.
 
 # %% tags=["parameters"]
 base = "lift-gmm"  # a base policy of notebook 03
@@ -61,6 +63,7 @@ workers = 2  # runs side by side in worker processes
 device = "auto"
 profile = "quick"
 root = ".."
+study = "scratch"  # an interactive run keeps its records, checkpoints and figure apart; the pipeline's params: None
 
 # %%
 import matplotlib.pyplot as plt
@@ -74,7 +77,7 @@ from uarrl.io import atomic_path
 from uarrl.plotting import learning_curves, save_figure, stamp
 
 sns.set_theme(style="whitegrid")
-layout = Layout(profile, root)
+layout = Layout(profile, root, study=study)  # base policies and U: the profile's, from the pipeline
 specs = cell_specs(base, method, condition, run, only_seeds)
 cell = specs[0].cell
 settings = ["sac", "ibrl", "dppo"]  # method settings, shown as text
@@ -103,7 +106,7 @@ learning_curves(axes[1], frame, y="base_action_fraction", ylabel="base actions (
 axes[1].get_legend().remove()
 stamp(fig, profile, frame)
 fig.tight_layout(rect=(0, 0.04, 1, 1))
-save_figure(fig, layout.figures / "runs" / cell)
+save_figure(fig, layout.run_figures / cell)
 plt.show()
 
 # %% [markdown]

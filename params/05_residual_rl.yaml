@@ -67,6 +67,7 @@ run:  # a cell's settings, as uarrl.experiments.runs.cell_specs takes them (the 
 target_success: 0.95
 workers: 2
 device: auto
+study: null  # the pipeline's folders (an interactive run of the notebook writes to the study `scratch`)
 profiles:
   paper: {}  # the values above
   quick:  # the paper's settings for 500 steps, updates from step 125, 2 seeds: a pipeline check, not the paper's curves

@@ -328,6 +328,8 @@ def test_a_study_keeps_its_runs_apart_and_reads_its_critic(setup):
     assert (setup.root / "results/smoke/studies/probe/records" / spec.cell / f"{spec.run_id}.csv").is_file()
     assert (setup.root / "runs/smoke/studies/probe" / f"{spec.run_id}.pt").is_file()
     assert not (setup.runs / spec.cell).exists()  # not in the pipeline's folders
+    assert layout.run_figures == setup.root / "figures/smoke/studies/probe"  # notebook 05's figure too
+    assert Layout("smoke", setup.root).run_figures == setup.root / "figures/smoke/runs"
     assert frame["abs_a_r"].iloc[-1] < 0.3  # the residual starts with a small noise (std 0.1)
     critic = critic_vs_return(layout.checkpoints / f"{spec.run_id}.pt", window=25)
     assert critic["step_from"].tolist() == [0, 25, 50] and critic["step_to"].iloc[-1] == 60  # 10-step episodes

@@ -13,6 +13,7 @@ Every pipeline stage reads and writes under its profile's folders, so the ``quic
     results/<profile>/studies/<study>/records/<cell>/  a learner study's run records, committed
     results/<profile>/...                         small tables, committed
     figures/<profile>/...                         figures, committed
+    figures/<profile>/studies/<study>/<cell>.png  a study's (or an interactive notebook 05 run's) cell figures
 """
 
 from __future__ import annotations
@@ -60,6 +61,13 @@ class Layout:
         if self.study is not None:
             return self.results / "studies" / self.study / "records"  # committed: not named runs/, which git ignores
         return self.results / "runs"
+
+    @property
+    def run_figures(self) -> Path:
+        """One learning-curve figure per run cell (notebook 05)."""
+        if self.study is not None:
+            return self.figures / "studies" / self.study
+        return self.figures / "runs"
 
     @property
     def calibrations(self) -> Path:
