@@ -33,7 +33,6 @@
 complete_panels = {"Kitchen Complete": {"ours (distance)": "kitchen-complete-diffusion_ours-distance"}}
 ablation_panels = {"Kitchen Partial": {"ours (distance)": "kitchen-partial-diffusion_ours-distance"}}
 target_score = 0.95  # report how many seeds reach this normalized reward
-records = None  # None: the run folders of notebook 05; or folders (under root) of records copied out of them
 profile = "quick"
 root = ".."
 
@@ -48,13 +47,13 @@ from uarrl.experiments.base_policies import PAPER_BASE_SCORE
 from uarrl.experiments.layout import Layout
 from uarrl.experiments.results import load_cells, summarize
 from uarrl.io import atomic_path
-from uarrl.plotting import panel_figure, save_figure
+from uarrl.plotting import base_lines, panel_figure, save_figure
 
 sns.set_theme(style="whitegrid")
 layout = Layout(profile, root)
 labels = {cell: label for panels in (complete_panels, ablation_panels) for curves in panels.values()
           for label, cell in curves.items()}
-frame = load_cells(layout.runs, list(labels), None if records is None else [layout.root / f for f in records])
+frame = load_cells(layout.runs, list(labels))
 
 
 def base_levels(fig, panels):
@@ -62,11 +61,7 @@ def base_levels(fig, panels):
     for ax, curves in zip(fig.axes, panels.values()):
         base = frame.loc[frame["cell"] == next(iter(curves.values())), "base_policy"].iloc[0]
         row = json.loads((layout.results / "base_policies" / f"{base}.json").read_text())["row"]
-        ax.axhline(row["score"], color="black", ls="--", lw=1, label=f"base policy ({row['score']:.2f})")
-        paper = PAPER_BASE_SCORE.get((row["task"], row["policy"]))
-        if paper is not None:
-            ax.axhline(paper, color="grey", ls=":", lw=1.5, label=f"paper's base ({paper:.2f})")
-        ax.legend(fontsize=7, ncol=3, loc="upper center")  # in rows along the top: a column of seven curves hid them
+        base_lines(ax, row["score"], PAPER_BASE_SCORE.get((row["task"], row["policy"])))
 
 
 # %%
@@ -99,4 +94,4 @@ table
 #
 # ## Exercises
 # 1. On Kitchen Partial, compare the share of base actions of the two metrics: which one leaves the base policy acting more?
-# 2. Redraw the figures from the paper-profile records in git (`-p records ...`): how far from the paper's 6-7e5 steps do those runs reach?
+# 2. The paper-profile Kitchen runs in git (`docs/results/kitchen_complete_short.md`, 2e4 steps): how far from the paper's 6-7e5 steps do they reach, and which curve already moves?

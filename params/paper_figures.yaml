@@ -2,7 +2,9 @@
 # Each figure: about (a paragraph for its page in docs/results/), panels {title: {curve label: [record globs, relative to the project root]}}; the seeds of a curve
 # may come from several cells. Optional: max_step (cut the curves there), target (a dotted line), panel_width,
 # legend_title, learner_copy {label: new label} (a copy of that curve with Policy Decorator's own protocol, the
-# residual always on: learner_success_rate), and a table: steps_to_target (per run), compare_at (steps, or
+# residual always on: learner_success_rate), y and ylabel (a record column other than success_rate: Kitchen's
+# normalized reward, score), base_policies {panel title: base policy} (its level from results/paper/base_policies/
+# and the paper's, as lines), and a table: steps_to_target (per run), compare_at (steps, or
 # "common": the steps every curve has) or summarize (per curve, with target).
 lift_long_bounded:
   about: >-
@@ -12,6 +14,7 @@ lift_long_bounded:
       ours (distance): ["results/paper/lift_long_bounded/lift-gmm_ours-distance_*_s?.csv"]
       RPL: ["results/paper/lift_long_bounded/lift-gmm_rpl_*_s?.csv"]
   target: 0.95
+  base_policies: {"Lift-MH, GMM base, a_c = a_b + 0.1 a_r": lift-gmm}
   panel_width: 6
   table: {kind: steps_to_target, target: 0.95, path: results/paper/lift_long_bounded.csv}
 lift_baselines_short:
@@ -63,3 +66,34 @@ critic_ablation_long:
   legend_title: critic
   panel_width: 5.2
   table: {kind: summarize, target: 0.95, path: results/paper/critic_ablation_long.csv}
+kitchen_complete_short:
+  about: >-
+    Franka Kitchen Complete, diffusion base (normalized reward: completed sub-tasks / 4), every method over 2e4 steps (3 seeds), the paper's Fig. 4 panel at a budget this machine allows (the paper: 0.69 -> ~1.0 by 6-7e5 steps). Ours with the residual unbounded and bounded (a_b + 0.1 a_r); ours (ensemble) and RPL bounded.
+  panels:
+    "Kitchen Complete, diffusion base":
+      ours (distance): ["results/paper/kitchen_complete_short/kitchen-complete-diffusion_ours-distance_short_s?.csv"]
+      ours (distance), a_b + 0.1 a_r: ["results/paper/kitchen_complete_short/kitchen-complete-diffusion_ours-distance_short-bounded_s?.csv"]
+      ours (ensemble), a_b + 0.1 a_r: ["results/paper/kitchen_complete_short/kitchen-complete-diffusion_ours-ensemble_short-bounded_s?.csv"]
+      RPL, a_b + 0.1 a_r: ["results/paper/kitchen_complete_short/kitchen-complete-diffusion_rpl_short-bounded_s?.csv"]
+      Policy Decorator: ["results/paper/kitchen_complete_short/kitchen-complete-diffusion_policy-decorator_short_s?.csv"]
+      IBRL: ["results/paper/kitchen_complete_short/kitchen-complete-diffusion_ibrl_short_s?.csv"]
+      DPPO: ["results/paper/kitchen_complete_short/kitchen-complete-diffusion_dppo_short_s?.csv"]
+  y: score
+  ylabel: normalized reward
+  base_policies: {"Kitchen Complete, diffusion base": kitchen-complete-diffusion}
+  panel_width: 7
+  table: {kind: summarize, target: 0.95, path: results/paper/kitchen_complete_short.csv}
+kitchen_ablation_short:
+  about: >-
+    The paper's Kitchen ablation, distance to data against ensemble variance where the base learned from play (Partial, Mixed), diffusion base, ours with the residual unbounded, 3 seeds x 2e4 steps.
+  panels:
+    "Kitchen Partial":
+      ours (distance): ["results/paper/kitchen_partial_short/kitchen-partial-diffusion_ours-distance_short_s?.csv"]
+      ours (ensemble): ["results/paper/kitchen_partial_short/kitchen-partial-diffusion_ours-ensemble_short_s?.csv"]
+    "Kitchen Mixed":
+      ours (distance): ["results/paper/kitchen_mixed_short/kitchen-mixed-diffusion_ours-distance_short_s?.csv"]
+      ours (ensemble): ["results/paper/kitchen_mixed_short/kitchen-mixed-diffusion_ours-ensemble_short_s?.csv"]
+  y: score
+  ylabel: normalized reward
+  base_policies: {"Kitchen Partial": kitchen-partial-diffusion, "Kitchen Mixed": kitchen-mixed-diffusion}
+  table: {kind: summarize, target: 0.95, path: results/paper/kitchen_ablation_short.csv}

@@ -11,6 +11,7 @@ records are the paper profile's (notebook 05's cells).
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 import matplotlib
@@ -19,9 +20,10 @@ matplotlib.use("Agg")
 import pandas as pd  # noqa: E402
 import yaml  # noqa: E402
 
+from uarrl.experiments.base_policies import PAPER_BASE_SCORE, PAPER_BASE_SUCCESS  # noqa: E402
 from uarrl.experiments.results import compare_at, read_run, steps_to_target, summarize  # noqa: E402
 from uarrl.io import atomic_path  # noqa: E402
-from uarrl.plotting import panel_figure, save_figure  # noqa: E402
+from uarrl.plotting import base_lines, panel_figure, save_figure  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLES = ("steps_to_target", "compare_at", "summarize")
@@ -54,17 +56,17 @@ def curves(figure: dict, root: Path) -> tuple[pd.DataFrame, dict[str, dict[str, 
     return frame, panels
 
 
-def table(frame: pd.DataFrame, spec: dict) -> pd.DataFrame:
+def table(frame: pd.DataFrame, spec: dict, y: str) -> pd.DataFrame:
     if spec["kind"] not in TABLES:
         raise ValueError(f"unknown table kind {spec['kind']!r}; choose one of {TABLES}")
     if spec["kind"] == "steps_to_target":
-        return steps_to_target(frame, spec["target"]).round(2)
+        return steps_to_target(frame, spec["target"], y).round(2)
     if spec["kind"] == "summarize":
-        return summarize(frame, spec["target"])
+        return summarize(frame, spec["target"], y)
     steps = spec["steps"]
     if steps == "common":
         steps = sorted(set.intersection(*(set(f["step"]) for _, f in frame.groupby("cell"))))
-    return compare_at(frame, steps).round(2).reset_index()
+    return compare_at(frame, steps, y).round(2).reset_index()
 
 
 def page(name: str, figure: dict, rows: pd.DataFrame) -> str:
@@ -78,15 +80,28 @@ def page(name: str, figure: dict, rows: pd.DataFrame) -> str:
         "records", "", *[f"- `{g}`" for g in globs], ""])
 
 
+def mark_bases(fig, figure: dict, root: Path, y: str) -> None:
+    """Each panel's base policy alone, from its evaluation in git (results/paper/base_policies/<name>.json),
+    and the paper's, where it reports one."""
+    for ax, title in zip(fig.axes, figure["panels"]):
+        if title in figure.get("base_policies", {}):
+            row = json.loads((root / "results/paper/base_policies" / f"{figure['base_policies'][title]}.json")
+                             .read_text())["row"]
+            paper = PAPER_BASE_SCORE if y == "score" else PAPER_BASE_SUCCESS
+            base_lines(ax, row["score" if y == "score" else "success"], paper.get((row["task"], row["policy"])))
+
+
 def draw(name: str, figure: dict, root: Path) -> None:
     frame, panels = curves(figure, root)
+    y = figure.get("y", "success_rate")
     fig = panel_figure(frame, panels, "paper", legend_title=figure.get("legend_title"),
-                       panel_width=figure.get("panel_width", 4.6))
+                       panel_width=figure.get("panel_width", 4.6), y=y, ylabel=figure.get("ylabel", "success rate"))
     if "target" in figure:
         for ax in fig.axes:
             ax.axhline(figure["target"], color="grey", ls=":", lw=1.5)
+    mark_bases(fig, figure, root, y)
     save_figure(fig, root / "figures/paper" / name)
-    rows = table(frame, figure["table"])
+    rows = table(frame, figure["table"], y)
     with atomic_path(root / figure["table"]["path"]) as tmp:
         rows.to_csv(tmp, index=False)
     with atomic_path(root / "docs/results" / f"{name}.md") as tmp:

@@ -56,24 +56,6 @@ def test_missing_cell_empty_csv_and_missing_columns_fail_clearly(tmp_path):
         load_cells(tmp_path, ["cols"])
 
 
-def test_cells_read_from_folders_of_copied_records(tmp_path):
-    # records copied out side by side, as results/paper/kitchen_*_short: cells spread over folders,
-    # and a cell whose name begins another's (x_ours, x_ours_short) beside it
-    write_cell(tmp_path / "runs", "x_ours", [[0.1, 0.2], [0.3, 0.4]])
-    write_cell(tmp_path / "runs", "x_ours_short", [[0.5, 0.6]])
-    write_cell(tmp_path / "runs", "y_ours", [[0.7, 0.8]])
-    for cell, folder in [("x_ours", "one"), ("x_ours_short", "one"), ("y_ours", "two")]:
-        (tmp_path / folder).mkdir(exist_ok=True)
-        for path in (tmp_path / "runs" / cell).iterdir():
-            path.rename(tmp_path / folder / path.name)
-    folders = [tmp_path / "one", tmp_path / "two"]
-    frame = load_cells(tmp_path / "runs", ["x_ours", "y_ours", "x_ours_short"], records=folders)
-    assert frame.groupby("cell")["run_id"].nunique().to_dict() == {"x_ours": 2, "x_ours_short": 1, "y_ours": 1}
-    assert frame[frame["cell"] == "x_ours"]["success_rate"].tolist() == [0.1, 0.2, 0.3, 0.4]
-    with pytest.raises(FileNotFoundError, match=r"no run records for 'z' in .*one, .*two; copy its records"):
-        load_cells(tmp_path / "runs", ["z"], records=folders)
-
-
 def test_figure_is_saved_as_png_and_pdf_with_its_stamp(tmp_path):
     import matplotlib
     matplotlib.use("Agg")

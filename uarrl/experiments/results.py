@@ -82,21 +82,15 @@ def run_records(spec: RunSpec, layout: Layout) -> tuple[pd.DataFrame, str]:
                      + f"; rerunning the cell starts it over on the current {base.name}")
 
 
-def load_cells(runs_dir: str | Path, cells: list[str], records: list[str | Path] | None = None) -> pd.DataFrame:
-    """The records of every seed of ``cells`` (folders under ``runs_dir``), with a ``cell`` column.
-
-    ``records``: folders of run CSVs copied out side by side (``<cell>_s<seed>.csv``, as the
-    paper-profile records in git, ``results/paper/kitchen_*_short/``), read instead of ``runs_dir``.
-    """
+def load_cells(runs_dir: str | Path, cells: list[str]) -> pd.DataFrame:
+    """The records of every seed of ``cells`` (folders under ``runs_dir``), with a ``cell`` column."""
     frames = []
     for cell in cells:
-        folders = [Path(runs_dir) / cell] if records is None else [Path(f) for f in records]
-        # s[0-9]: cell "x_ours" must not take the runs of cell "x_ours_short" lying beside them
-        paths = sorted(p for folder in folders for p in folder.glob(f"{cell}_s[0-9]*.csv"))
+        folder = Path(runs_dir) / cell
+        # s[0-9]: a cell's summary.csv, or another cell's records copied beside it, are not its runs
+        paths = sorted(folder.glob(f"{cell}_s[0-9]*.csv"))
         if not paths:
-            hint = (f"run `dvc repro` (stage runs@{cell})" if records is None
-                    else "copy its records there (scripts/run_progress.py --out)")
-            raise FileNotFoundError(f"no run records for {cell!r} in {', '.join(map(str, folders))}; {hint}")
+            raise FileNotFoundError(f"no run records for {cell!r} in {folder}; run `dvc repro` (stage runs@{cell})")
         frames += [read_run(p).assign(cell=cell) for p in paths]
     return pd.concat(frames, ignore_index=True)
 
