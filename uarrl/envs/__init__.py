@@ -23,7 +23,7 @@ from uarrl.envs.kitchen import HORIZON as KITCHEN_HORIZON
 from uarrl.envs.kitchen import TASKS as KITCHEN_TASKS
 from uarrl.envs.kitchen import KitchenEnv
 from uarrl.envs.manipulation import TASKS as ROBOSUITE_TASKS
-from uarrl.envs.point_gap import PointGapDemonstrator, PointGapEnv, make_demonstrations
+from uarrl.envs.point_gap import PointGapDemonstrator, PointGapEnv, make_demonstrations, make_play
 
 HORIZONS = {"point-gap": 50, **{task: spec.horizon for task, spec in ROBOSUITE_TASKS.items()},
             **{task: KITCHEN_HORIZON for task in KITCHEN_TASKS}}
@@ -57,4 +57,4 @@ def make_vector(task: str, num_envs: int, horizon: int | None = None, **kwargs) 
     )
 
 
-__all__ = ["make", "make_vector", "make_demonstrations", "PointGapEnv", "PointGapDemonstrator", "HORIZONS"]
+__all__ = ["make", "make_vector", "make_demonstrations", "make_play", "PointGapEnv", "PointGapDemonstrator", "HORIZONS"]

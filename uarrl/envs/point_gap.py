@@ -9,7 +9,14 @@ Demonstrators start near the middle (``start_y_range=0.4`` in :func:`make_demons
 so the windy edges are rarely covered: a policy cloned from them aims for the gap but never
 learned to fight the wind, drifts into the wall and fails from the edge starts that the
 residual learner sees (``start_y_range=0.9`` by default). That is where distance to the data is
-large, so the uncertainty gate opens exactly where a correction is needed.
+large, so the uncertainty gate opens exactly where a correction is needed. ``drift`` pushes the
+point down everywhere, a change of dynamics the demonstrations never saw: the base is then certain
+and wrong across the middle, where only a threshold that decays lets the residual act.
+
+:func:`make_play` adds *play* (short wanderings in random directions from anywhere on the left, as
+Franka Kitchen's partial and mixed datasets hold undirected play): it covers the windy edges with
+states but not with competent actions, so there distance to the data is small while an ensemble's
+sampled actions disagree.
 """
 
 from __future__ import annotations
@@ -30,8 +37,8 @@ STEP_SIZE = 0.1  # displacement per step at full action
 class PointGapEnv(gym.Env):
     metadata = {"render_modes": []}
 
-    def __init__(self, start_y_range: float = 0.9, wind: float = 0.05, wind_zone: float = 0.4):
-        self.start_y_range, self.wind, self.wind_zone = start_y_range, wind, wind_zone
+    def __init__(self, start_y_range: float = 0.9, wind: float = 0.05, wind_zone: float = 0.4, drift: float = 0.0):
+        self.start_y_range, self.wind, self.wind_zone, self.drift = start_y_range, wind, wind_zone, drift
         self.observation_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.pos = np.zeros(2, np.float32)
@@ -45,7 +52,7 @@ class PointGapEnv(gym.Env):
 
     def wind_at(self, pos: np.ndarray) -> np.ndarray:
         y = pos[1]
-        return np.array([0.0, self.wind * np.sign(y) if abs(y) > self.wind_zone else 0.0], np.float32)
+        return np.array([0.0, (self.wind * np.sign(y) if abs(y) > self.wind_zone else 0.0) - self.drift], np.float32)
 
     def step(self, action):
         action = np.clip(np.asarray(action, np.float32), -1.0, 1.0)
@@ -108,3 +115,24 @@ def make_demonstrations(num_episodes: int = 50, seed: int = 0, noise: float = 0.
     """Successful noisy demonstrations from starts near the middle (|y| <= start_y_range)."""
     env = TimeLimit(PointGapEnv(start_y_range=start_y_range), max_episode_steps=horizon)
     return collect_demonstrations(env, PointGapDemonstrator(noise=noise), num_episodes, seed=seed)
+
+
+class PointGapPlayer:
+    """Undirected play: each episode holds one random direction, with noise."""
+
+    def __init__(self, noise: float = 0.3):
+        self.noise = noise
+        self.direction = np.zeros(2)
+
+    def reset(self, env, rng: np.random.Generator) -> None:
+        angle = rng.uniform(0.0, 2 * np.pi)
+        self.direction = np.array([np.cos(angle), np.sin(angle)])
+
+    def __call__(self, obs: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        return np.clip(self.direction + self.noise * rng.standard_normal(2), -1.0, 1.0).astype(np.float32)
+
+
+def make_play(num_episodes: int = 100, seed: int = 0, noise: float = 0.3, horizon: int = 10) -> dict[str, np.ndarray]:
+    """Play episodes of ``horizon`` steps from starts over the whole left edge, kept whether or not they succeed."""
+    env = TimeLimit(PointGapEnv(start_y_range=0.9), max_episode_steps=horizon)
+    return collect_demonstrations(env, PointGapPlayer(noise=noise), num_episodes, seed=seed, successful_only=False)
