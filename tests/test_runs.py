@@ -1,3 +1,4 @@
+import dataclasses
 import json
 import sys
 
@@ -236,12 +237,17 @@ def test_the_records_of_a_run_under_way_are_read_from_its_checkpoint(setup):
     done, state = run_records(spec, setup)
     assert state == "finished"
     pd.testing.assert_frame_equal(done, final, check_dtype=False)
+    longer = dataclasses.replace(spec, total_steps=120)  # continued to a longer budget: its CSV is not the end
+    assert run_records(longer, setup)[1] == "under way"
     (setup.runs / spec.cell / f"{spec.run_id}.csv").unlink()  # as if the run were still under way
     saved, state = run_records(spec, setup)
     # the last checkpoint came at the last episode's end (step 60), before the final evaluation
     assert state == "under way"
     assert saved["step"].tolist() == [0, 20, 40] and final["step"].tolist() == [0, 20, 40, 60]
     pd.testing.assert_frame_equal(saved, final.iloc[:3])
+    final.to_csv(setup.runs / spec.cell / f"{spec.run_id}.csv", index=False)
+    (setup.checkpoints / f"{spec.run_id}.pt").unlink()  # a stopped study's records, its checkpoint gone
+    assert run_records(longer, setup)[1] == "stopped at 60 of 120 steps"
 
 
 def test_an_earlier_runs_records_are_not_taken_for_the_current_runs(setup, tmp_path):
@@ -295,7 +301,6 @@ def test_an_earlier_runs_records_are_not_taken_for_the_current_runs(setup, tmp_p
 
 
 def test_run_progress_reads_finished_runs_and_runs_under_way(setup, tmp_path):
-    import dataclasses
     import subprocess
     import sys
 

@@ -40,7 +40,8 @@ def read_run(path: str | Path) -> pd.DataFrame:
 def run_records(spec: RunSpec, layout: Layout) -> tuple[pd.DataFrame, str]:
     """``(records, state)`` of one run: ``"finished"``, read from its CSV, or ``"under way"``, read
     from its last checkpoint (a run writes its CSV only when it ends, and checkpoints every
-    ``checkpoint_every`` steps; an interrupted run reads the same).
+    ``checkpoint_every`` steps; an interrupted run reads the same). A CSV short of ``spec.total_steps``
+    (a run continued to a longer budget) gives way to the checkpoint, or reads ``"stopped at ..."``.
 
     Records of an earlier run of the cell on another base policy file (a retrained base under the
     same name, :func:`uarrl.experiments.runs.provenance`) are not this run's: a CSV of an earlier
@@ -67,7 +68,12 @@ def run_records(spec: RunSpec, layout: Layout) -> tuple[pd.DataFrame, str]:
         elif written.get("base_policy") != now["base_policy"]:
             stale[csv] = "another base policy file"
         if csv not in stale:
-            return read_run(csv), "finished" + note(written or now)
+            frame = read_run(csv)
+            last = int(frame["step"].max())
+            if last >= spec.total_steps:
+                return frame, "finished" + note(written or now)
+            if not ckpt.is_file():  # a shorter budget's records (a study stopped early, or continued since)
+                return frame, f"stopped at {last} of {spec.total_steps} steps" + note(written or now)
     if ckpt.is_file():
         saved = load_checkpoint(ckpt, expected_kind="ResidualRun")
         written = saved["fingerprint"]["run"].get("provenance", {})
