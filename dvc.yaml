@@ -30,6 +30,35 @@ stages:
       - results/quickstart.json:
           cache: false
 
+  point_gap_claims:  # the threshold's claims on the 2-D task under drift: a teaching figure, minutes
+    cmd: python scripts/run_notebook.py notebooks/10_point_gap_claims.py params/10_point_gap_claims.yaml runs/${profile}/notebooks/10_point_gap_claims.ipynb
+    deps:
+      - notebooks/10_point_gap_claims.py
+      - scripts/run_notebook.py
+      - uarrl
+    params:
+      - params/profile.yaml:
+          - profile
+      - params/10_point_gap_claims.yaml:
+    outs:
+      - runs/${profile}/notebooks/10_point_gap_claims.ipynb
+      - figures/${profile}/point_gap_drift.png:
+          cache: false
+      - figures/${profile}/point_gap_gates.png:
+          cache: false
+      - figures/${profile}/point_gap_strategies.png:
+          cache: false
+      - figures/${profile}/point_gap_strategies.pdf:
+          cache: false
+      - figures/${profile}/point_gap_decay_rates.png:
+          cache: false
+      - figures/${profile}/point_gap_decay_rates.pdf:
+          cache: false
+      - results/${profile}/point_gap_claims.csv:
+          cache: false
+      - results/${profile}/point_gap_claims_summary.csv:
+          cache: false
+
   demonstrations:
     foreach: [lift, can, square]
     do:

@@ -27,6 +27,14 @@ def load_runner():
     return module
 
 
+def run_notebook(notebook, params, out, *overrides):
+    """``scripts/run_notebook.py notebook params out -p name value ...`` in a subprocess, as a stage runs it."""
+    args = [sys.executable, str(ROOT / "scripts" / "run_notebook.py"), str(ROOT / notebook), str(params), str(out)]
+    for name, value in overrides:
+        args += ["-p", name, str(value)]
+    return subprocess.run(args, capture_output=True, text=True, cwd=ROOT)
+
+
 def synthetic(task, lengths, seed=0, states=True):
     """Flat demos as collect_demonstrations returns them; actions[:, 0] is the demo index."""
     rng = np.random.default_rng(seed)

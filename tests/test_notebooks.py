@@ -7,7 +7,6 @@ notebook saved as JupyterLab saves it keeps its source."""
 import json
 import os
 import re
-import subprocess
 import sys
 from pathlib import Path
 
@@ -15,17 +14,9 @@ import pandas as pd
 import pytest
 import yaml
 
-from helpers import load_runner, write_cell
+from helpers import load_runner, run_notebook, write_cell
 
 ROOT = Path(__file__).resolve().parents[1]
-RUNNER = ROOT / "scripts" / "run_notebook.py"
-
-
-def run_notebook(notebook, params, out, *overrides):
-    args = [sys.executable, str(RUNNER), str(ROOT / notebook), str(params), str(out)]
-    for name, value in overrides:
-        args += ["-p", name, str(value)]
-    return subprocess.run(args, capture_output=True, text=True, cwd=ROOT)
 
 
 def test_quickstart_runs_with_tiny_parameters(tmp_path):
@@ -235,9 +226,9 @@ def test_figure_notebook_refuses_broken_records(tmp_path, damage, message):
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.py"))
 
 
-def test_the_notebooks_are_numbered_00_to_09_once_each():
-    assert [p.name[:2] for p in NOTEBOOKS] == [f"{i:02d}" for i in range(10)]
-    assert sorted(p.stem for p in (ROOT / "params").glob("0*.yaml")) == [p.stem for p in NOTEBOOKS]
+def test_the_notebooks_are_numbered_in_order_once_each_with_their_params():
+    assert [p.name[:2] for p in NOTEBOOKS] == [f"{i:02d}" for i in range(len(NOTEBOOKS))]
+    assert sorted(p.stem for p in (ROOT / "params").glob("[01]*.yaml")) == [p.stem for p in NOTEBOOKS]
 
 
 @pytest.mark.parametrize("notebook", NOTEBOOKS, ids=lambda p: p.name)

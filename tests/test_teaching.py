@@ -4,6 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from helpers import ROOT, run_notebook
 from uarrl.envs import make, make_demonstrations, make_play
 from uarrl.experiments.teaching import TeachingSpec, run_spec, specs, uncertainty_map
 
@@ -37,6 +38,8 @@ def test_specs_cross_settings_with_seeds_and_refuse_bad_ones():
         TeachingSpec(metric="ensemble")
     with pytest.raises(ValueError, match="schedule must be one of"):
         TeachingSpec(schedule="linear")
+    with pytest.raises(ValueError, match="demo_start_y"):
+        TeachingSpec(demo_start_y=0.0)
     with pytest.raises(ValueError, match="needs settings and seeds"):
         specs({"a": {}}, [])
 
@@ -57,3 +60,18 @@ def test_the_uncertainty_map_is_small_on_the_demonstrations_and_large_far_from_t
     assert u.shape == (21, 21) and U > 0
     middle, corner = u[10, 2], u[0, 20]  # (x -0.8, y 0): where the demonstrations start; (x 1, y -1)
     assert middle < U < corner
+
+
+def test_notebook_10_draws_the_threshold_claims_in_the_smoke_profile(tmp_path):
+    result = run_notebook("notebooks/10_point_gap_claims.py", ROOT / "params/10_point_gap_claims.yaml",
+                          tmp_path / "10.ipynb", ("profile", "smoke"), ("root", tmp_path))
+    assert result.returncode == 0, result.stderr[-2000:]
+    records = pd.read_csv(tmp_path / "results/smoke/point_gap_claims.csv")
+    # five settings (one label shared by both groups runs once), one seed, evaluated at 0, 30, 60
+    assert records.groupby("setting")["step"].apply(list).to_dict() == {
+        s: [0, 30, 60] for s in ("to 0, decay rate 5000", "to 0.5 U", "constant U", "decay rate 1500", "decay rate 20000")}
+    assert (records["drift"] == 0.03).all() and set(records["schedule"]) == {"exponential", "constant"}
+    summary = pd.read_csv(tmp_path / "results/smoke/point_gap_claims_summary.csv")
+    assert sorted(summary["cell"]) == sorted(records["setting"].unique())
+    for name in ("point_gap_drift.png", "point_gap_gates.png", "point_gap_strategies.pdf", "point_gap_decay_rates.png"):
+        assert (tmp_path / "figures/smoke" / name).stat().st_size > 5_000

@@ -43,6 +43,7 @@ class TeachingSpec:
     decay_rate: float = 5000.0  # Eq. 6
     critic_input: str = "combined"  # combined Q(s, a_b + a_r) (Eq. 8) | residual Q(s, a_r) (Eq. 7)
     demo_noise: float = 0.3
+    demo_start_y: float = 0.4  # the demonstrations start at |y| <= this (0.9: the whole left edge, windy bands too)
     num_demos: int = 50
     bc_steps: int = 3000
     quantile: float = 0.95  # U: this quantile of U(s) over held-out demonstration states
@@ -62,6 +63,7 @@ class TeachingSpec:
         for name in ("play", "seed"):
             check_number(self, name, "[0, inf)", integer=True)
         check_number(self, "minimum", "[0, 1]")
+        check_number(self, "demo_start_y", "(0, 0.9]")
         check_number(self, "decay_rate", "(0, inf)")
         check_number(self, "drift", "[0, 0.1]")
 
@@ -76,8 +78,9 @@ def specs(settings: dict[str, dict], seeds: list[int], **common) -> list[Teachin
 
 def data(spec: TeachingSpec) -> tuple[dict, dict]:
     """The base policy's training data (demonstrations, then play) and held-out demonstrations for U."""
-    demos = make_demonstrations(spec.num_demos, seed=spec.seed, noise=spec.demo_noise)
-    held_out = make_demonstrations(max(spec.num_demos // 5, 5), seed=spec.seed + 10_000, noise=spec.demo_noise)
+    kwargs = {"noise": spec.demo_noise, "start_y_range": spec.demo_start_y}
+    demos = make_demonstrations(spec.num_demos, seed=spec.seed, **kwargs)
+    held_out = make_demonstrations(max(spec.num_demos // 5, 5), seed=spec.seed + 10_000, **kwargs)
     if spec.play:
         play = make_play(spec.play, seed=spec.seed + 20_000)
         demos = {k: np.concatenate([demos[k], play[k]]) for k in ("obs", "actions")}
@@ -114,7 +117,8 @@ def run_spec(spec: TeachingSpec) -> pd.DataFrame:
     env_kwargs = {"drift": spec.drift}
     records, _ = run(make("point-gap", **env_kwargs), make("point-gap", **env_kwargs), base, metric,
                      schedule(spec, U) if metric is not None else Constant(0.0), sac, cfg)
-    return pd.DataFrame(records).assign(U=U, **asdict(spec))
+    # cell and run_id as the pipeline's records name them, so uarrl.experiments.results reads these too
+    return pd.DataFrame(records).assign(U=U, **asdict(spec), cell=spec.setting, run_id=f"{spec.setting}_s{spec.seed}")
 
 
 def run_specs(specs_: list[TeachingSpec], workers: int = 2) -> pd.DataFrame:
