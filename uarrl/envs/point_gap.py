@@ -10,13 +10,15 @@ so the windy edges are rarely covered: a policy cloned from them aims for the ga
 learned to fight the wind, drifts into the wall and fails from the edge starts that the
 residual learner sees (``start_y_range=0.9`` by default). That is where distance to the data is
 large, so the uncertainty gate opens exactly where a correction is needed. ``drift`` pushes the
-point down everywhere, a change of dynamics the demonstrations never saw: the base is then certain
-and wrong across the middle, where only a threshold that decays lets the residual act.
+point down everywhere, a change of dynamics the demonstrations never saw, so the residual has
+something to correct over the demonstrations too, where distance to data keeps a constant gate shut
+(measured in notebook 10: at drift 0.03 the base still succeeds about half the time, since the drift
+soon carries the point off the demonstrations, where every gate opens).
 
 :func:`make_play` adds *play* (short wanderings in random directions from anywhere on the left, as
 Franka Kitchen's partial and mixed datasets hold undirected play): it covers the windy edges with
-states but not with competent actions, so there distance to the data is small while an ensemble's
-sampled actions disagree.
+states but not with competent actions, so there distance to the data is small. (Whether an
+ensemble flags those states better is not shown yet: in issue 38's probe it did not.)
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ A :class:`TeachingSpec` is one run: 50 noisy demonstrations from the middle of t
 episodes of undirected play, :func:`uarrl.envs.make_play`), a Gaussian base policy cloned from them (an
 ensemble of ``members`` where Eq. 4 needs one; member 0 acts), U calibrated on held-out demonstrations,
 and Algorithm 1 (:func:`uarrl.algorithm.run`) in an environment that may ``drift`` (a push the
-demonstrations never felt, so the base is certain and wrong there). Notebook 10 runs a few settings of
+demonstrations never felt, over the states where the base is certain). Notebook 10 runs a few settings of
 each claim over seeds (:func:`run_specs`) and draws them with what explains them (:func:`uncertainty_map`).
 """
 
