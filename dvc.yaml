@@ -1,7 +1,12 @@
-# `dvc repro` regenerates every result and figure. Each stage runs a notebook's jupytext
-# source with papermill (scripts/run_notebook.py), parameterised from its params file and the
-# budget profile in params/profile.yaml; the executed notebook is a DVC output, the small
-# result tables and the figures are committed. Every profile has its own folders
+# The main job: `dvc repro` runs this file's stages, about an hour on 2 CPU cores in the default (quick)
+# profile, and draws each of the paper's claims with a real effect (notebook 11 writes the claims table,
+# results/<profile>/claims.md): Lift with its GMM base from scripted demonstrations, ours against the
+# baselines over a run's first steps; the threshold's claims on the 2-D teaching task; every
+# paper-profile figure redrawn from the run records in git. The rest of the paper's grid (Can, Square,
+# Franka Kitchen, the ablations on the real tasks) is paper/dvc.yaml: `dvc repro paper/dvc.yaml`.
+# Each stage runs a notebook's jupytext source with papermill (scripts/run_notebook.py), parameterised
+# from its params file and the budget profile in params/profile.yaml; the executed notebook is a DVC
+# output, the small result tables and the figures are committed. Every profile has its own folders
 # (uarrl/experiments/layout.py): data/<profile>, runs/<profile>, results/<profile>, figures/<profile>.
 vars:
   - params/profile.yaml
@@ -60,7 +65,7 @@ stages:
           cache: false
 
   demonstrations:
-    foreach: [lift, can, square]
+    foreach: [lift]  # Can's and Square's: paper/dvc.yaml
     do:
       cmd: python scripts/run_notebook.py notebooks/01_demonstrations.py params/01_demonstrations.yaml runs/${profile}/notebooks/01_demonstrations_${item}.ipynb -p task ${item}
       deps:
@@ -84,40 +89,9 @@ stages:
         - results/${profile}/demonstrations_${item}.json:
             cache: false
 
-  kitchen_demonstrations:
-    cmd: python scripts/run_notebook.py notebooks/02_kitchen_demonstrations.py params/02_kitchen_demonstrations.yaml runs/${profile}/notebooks/02_kitchen_demonstrations.ipynb
-    deps:
-      - notebooks/02_kitchen_demonstrations.py
-      - scripts/run_notebook.py
-      - uarrl/demonstrators
-      - uarrl/datasets
-      - uarrl/envs/kitchen.py
-    params:
-      - params/profile.yaml:
-          - profile
-      - params/02_kitchen_demonstrations.yaml:
-    outs:
-      - data/${profile}/kitchen_complete.hdf5
-      - data/${profile}/kitchen_partial.hdf5
-      - data/${profile}/kitchen_mixed.hdf5
-      - runs/${profile}/notebooks/02_kitchen_demonstrations.ipynb
-      - figures/${profile}/demonstrations_kitchen.png:
-          cache: false
-    metrics:
-      - results/${profile}/demonstrations_kitchen.json:
-          cache: false
-
   base_policies:
-    foreach:  # policy -> its dataset and env module (the spec in params/03_base_policies.yaml must name the same)
+    foreach:  # (the other base policies: paper/dvc.yaml) policy -> its dataset and env module (the spec in params/03_base_policies.yaml must name the same)
       lift-gmm: {data: lift_mh, env: manipulation}
-      can-gmm: {data: can_mh, env: manipulation}
-      square-gmm: {data: square_ph, env: manipulation}
-      lift-mlp: {data: lift_ph, env: manipulation}
-      can-diffusion: {data: can_mh, env: manipulation}
-      square-diffusion: {data: square_mh, env: manipulation}
-      kitchen-complete-diffusion: {data: kitchen_complete, env: kitchen}
-      kitchen-partial-diffusion: {data: kitchen_partial, env: kitchen}
-      kitchen-mixed-diffusion: {data: kitchen_mixed, env: kitchen}
     do:
       cmd: python scripts/run_notebook.py notebooks/03_base_policies.py params/03_base_policies.yaml runs/${profile}/notebooks/03_base_policies_${key}.ipynb -p name ${key}
       deps:
@@ -149,10 +123,10 @@ stages:
         - results/${profile}/base_policies/${key}.json:
             cache: false
 
-  # notebook 04 once per family of tasks (params/04_uncertainty_calibration.yaml lists its base
-  # policies), so Franka Kitchen's runs do not wait for robosuite's base policies
-  calibration_robosuite:
-    cmd: python scripts/run_notebook.py notebooks/04_uncertainty_calibration.py params/04_uncertainty_calibration.yaml runs/${profile}/notebooks/04_uncertainty_calibration_robosuite.ipynb -p family robosuite
+  # notebook 04 once per family of base policies (params/04_uncertainty_calibration.yaml lists them): the main
+  # job's (Lift's GMM) here, the others' in paper/dvc.yaml
+  calibration_lift:
+    cmd: python scripts/run_notebook.py notebooks/04_uncertainty_calibration.py params/04_uncertainty_calibration.yaml runs/${profile}/notebooks/04_uncertainty_calibration_lift.ipynb -p family lift
     deps:
       - notebooks/04_uncertainty_calibration.py
       - scripts/run_notebook.py
@@ -161,91 +135,22 @@ stages:
       - runs/${profile}/base_policies/lift-gmm.pt
       - runs/${profile}/base_policies/lift-gmm_rollouts.npz
       - results/${profile}/base_policies/lift-gmm.json
-      - runs/${profile}/base_policies/can-gmm.pt
-      - runs/${profile}/base_policies/can-gmm_rollouts.npz
-      - results/${profile}/base_policies/can-gmm.json
-      - runs/${profile}/base_policies/square-gmm.pt
-      - runs/${profile}/base_policies/square-gmm_rollouts.npz
-      - results/${profile}/base_policies/square-gmm.json
-      - runs/${profile}/base_policies/lift-mlp.pt
-      - runs/${profile}/base_policies/lift-mlp_rollouts.npz
-      - results/${profile}/base_policies/lift-mlp.json
-      - runs/${profile}/base_policies/can-diffusion.pt
-      - runs/${profile}/base_policies/can-diffusion_rollouts.npz
-      - results/${profile}/base_policies/can-diffusion.json
-      - runs/${profile}/base_policies/square-diffusion.pt
-      - runs/${profile}/base_policies/square-diffusion_rollouts.npz
-      - results/${profile}/base_policies/square-diffusion.json
       - data/${profile}/lift_mh.hdf5
-      - data/${profile}/lift_ph.hdf5
-      - data/${profile}/can_mh.hdf5
-      - data/${profile}/square_ph.hdf5
-      - data/${profile}/square_mh.hdf5
     params:
       - params/profile.yaml:
           - profile
       - params/04_uncertainty_calibration.yaml:
     outs:
-      - runs/${profile}/notebooks/04_uncertainty_calibration_robosuite.ipynb
-      - figures/${profile}/base_policies_robosuite.png:
+      - runs/${profile}/notebooks/04_uncertainty_calibration_lift.ipynb
+      - figures/${profile}/base_policies_lift.png:
           cache: false
-      - figures/${profile}/uncertainty_calibration_robosuite.png:
+      - figures/${profile}/uncertainty_calibration_lift.png:
           cache: false
-      - results/${profile}/base_policies_robosuite.csv:
+      - results/${profile}/base_policies_lift.csv:
           cache: false
-      - results/${profile}/calibration_robosuite.csv:
+      - results/${profile}/calibration_lift.csv:
           cache: false
       - results/${profile}/calibration/lift-gmm.json:
-          cache: false
-      - results/${profile}/calibration/can-gmm.json:
-          cache: false
-      - results/${profile}/calibration/square-gmm.json:
-          cache: false
-      - results/${profile}/calibration/lift-mlp.json:
-          cache: false
-      - results/${profile}/calibration/can-diffusion.json:
-          cache: false
-      - results/${profile}/calibration/square-diffusion.json:
-          cache: false
-
-  calibration_kitchen:
-    cmd: python scripts/run_notebook.py notebooks/04_uncertainty_calibration.py params/04_uncertainty_calibration.yaml runs/${profile}/notebooks/04_uncertainty_calibration_kitchen.ipynb -p family kitchen
-    deps:
-      - notebooks/04_uncertainty_calibration.py
-      - scripts/run_notebook.py
-      - uarrl/experiments/calibration.py
-      - uarrl/uncertainty.py
-      - runs/${profile}/base_policies/kitchen-complete-diffusion.pt
-      - runs/${profile}/base_policies/kitchen-complete-diffusion_rollouts.npz
-      - results/${profile}/base_policies/kitchen-complete-diffusion.json
-      - runs/${profile}/base_policies/kitchen-partial-diffusion.pt
-      - runs/${profile}/base_policies/kitchen-partial-diffusion_rollouts.npz
-      - results/${profile}/base_policies/kitchen-partial-diffusion.json
-      - runs/${profile}/base_policies/kitchen-mixed-diffusion.pt
-      - runs/${profile}/base_policies/kitchen-mixed-diffusion_rollouts.npz
-      - results/${profile}/base_policies/kitchen-mixed-diffusion.json
-      - data/${profile}/kitchen_complete.hdf5
-      - data/${profile}/kitchen_partial.hdf5
-      - data/${profile}/kitchen_mixed.hdf5
-    params:
-      - params/profile.yaml:
-          - profile
-      - params/04_uncertainty_calibration.yaml:
-    outs:
-      - runs/${profile}/notebooks/04_uncertainty_calibration_kitchen.ipynb
-      - figures/${profile}/base_policies_kitchen.png:
-          cache: false
-      - figures/${profile}/uncertainty_calibration_kitchen.png:
-          cache: false
-      - results/${profile}/base_policies_kitchen.csv:
-          cache: false
-      - results/${profile}/calibration_kitchen.csv:
-          cache: false
-      - results/${profile}/calibration/kitchen-complete-diffusion.json:
-          cache: false
-      - results/${profile}/calibration/kitchen-partial-diffusion.json:
-          cache: false
-      - results/${profile}/calibration/kitchen-mixed-diffusion.json:
           cache: false
 
   runs:
@@ -294,145 +199,37 @@ stages:
         - figures/${profile}/runs/${key}.pdf:
             cache: false
 
-  critic_ablation:
-    cmd: python scripts/run_notebook.py notebooks/06_critic_ablation.py params/06_critic_ablation.yaml runs/${profile}/notebooks/06_critic_ablation.ipynb
+  claims:  # the main job's Lift figure and the claims table, results/<profile>/claims.md (shown in the README)
+    cmd: python scripts/run_notebook.py notebooks/11_claims.py params/11_claims.yaml runs/${profile}/notebooks/11_claims.ipynb
     deps:
-      - notebooks/06_critic_ablation.py
+      - notebooks/11_claims.py
       - scripts/run_notebook.py
-      - uarrl/plotting.py
+      - uarrl/experiments/claims.py
       - uarrl/experiments/results.py
-      - results/${profile}/runs/lift-gmm_rpl
-      - results/${profile}/runs/lift-gmm_rpl_residual-critic
-      - results/${profile}/runs/lift-mlp_rpl
-      - results/${profile}/runs/lift-mlp_rpl_residual-critic
-    params:
-      - params/profile.yaml:
-          - profile
-      - params/06_critic_ablation.yaml:
-    outs:
-      - runs/${profile}/notebooks/06_critic_ablation.ipynb
-      - figures/${profile}/critic_ablation.png:
-          cache: false
-      - figures/${profile}/critic_ablation.pdf:
-          cache: false
-      - results/${profile}/critic_ablation.csv:
-          cache: false
-
-  threshold_ablations:
-    cmd: python scripts/run_notebook.py notebooks/07_threshold_ablations.py params/07_threshold_ablations.yaml runs/${profile}/notebooks/07_threshold_ablations.ipynb
-    deps:
-      - notebooks/07_threshold_ablations.py
-      - scripts/run_notebook.py
       - uarrl/plotting.py
-      - uarrl/experiments/results.py
-      - results/${profile}/runs/lift-gmm_ours-distance
-      - results/${profile}/runs/lift-gmm_ours-distance_tau-minimum
-      - results/${profile}/runs/lift-gmm_ours-distance_tau-constant
-      - results/${profile}/runs/lift-gmm_ours-distance_decay-fast
-      - results/${profile}/runs/lift-gmm_ours-distance_decay-slow
-    params:
-      - params/profile.yaml:
-          - profile
-      - params/07_threshold_ablations.yaml:
-    outs:
-      - runs/${profile}/notebooks/07_threshold_ablations.ipynb
-      - figures/${profile}/threshold_strategies.png:
-          cache: false
-      - figures/${profile}/threshold_strategies.pdf:
-          cache: false
-      - figures/${profile}/decay_rates.png:
-          cache: false
-      - figures/${profile}/decay_rates.pdf:
-          cache: false
-      - results/${profile}/threshold_ablations.csv:
-          cache: false
-
-  figures:
-    cmd: python scripts/run_notebook.py notebooks/09_figures.py params/09_figures.yaml runs/${profile}/notebooks/09_figures.ipynb
-    deps:
-      - notebooks/09_figures.py
-      - scripts/run_notebook.py
-      - uarrl/plotting.py
-      - uarrl/experiments/results.py
+      - results/${profile}/base_policies/lift-gmm.json
       - results/${profile}/runs/lift-gmm_ours-distance
       - results/${profile}/runs/lift-gmm_rpl
-      - results/${profile}/runs/can-gmm_ours-distance
-      - results/${profile}/runs/can-gmm_rpl
-      - results/${profile}/runs/square-gmm_ours-distance
-      - results/${profile}/runs/square-gmm_rpl
       - results/${profile}/runs/lift-gmm_policy-decorator
-      - results/${profile}/runs/can-gmm_policy-decorator
-      - results/${profile}/runs/square-gmm_policy-decorator
       - results/${profile}/runs/lift-gmm_ibrl
-      - results/${profile}/runs/can-gmm_ibrl
-      - results/${profile}/runs/square-gmm_ibrl
-      - results/${profile}/runs/lift-gmm_ibrl-rpl
-      - results/${profile}/runs/can-gmm_ibrl-rpl
-      - results/${profile}/runs/square-gmm_ibrl-rpl
-      - results/${profile}/runs/can-diffusion_ours-distance
-      - results/${profile}/runs/can-diffusion_ours-ensemble
-      - results/${profile}/runs/can-diffusion_rpl
-      - results/${profile}/runs/can-diffusion_policy-decorator
-      - results/${profile}/runs/can-diffusion_ibrl
-      - results/${profile}/runs/can-diffusion_dppo
-      - results/${profile}/runs/square-diffusion_ours-distance
-      - results/${profile}/runs/square-diffusion_ours-ensemble
-      - results/${profile}/runs/square-diffusion_rpl
-      - results/${profile}/runs/square-diffusion_policy-decorator
-      - results/${profile}/runs/square-diffusion_ibrl
-      - results/${profile}/runs/square-diffusion_dppo
+      - results/${profile}/point_gap_claims.csv
+      - results/paper/lift_long_bounded
+      - results/paper/critic_long
+      - results/paper/kitchen_partial_short
+      - results/paper/kitchen_mixed_short
     params:
       - params/profile.yaml:
           - profile
-      - params/09_figures.yaml:
+      - params/11_claims.yaml:
     outs:
-      - runs/${profile}/notebooks/09_figures.ipynb
-      - figures/${profile}/gmm_success.png:
+      - runs/${profile}/notebooks/11_claims.ipynb
+      - figures/${profile}/lift_main.png:
           cache: false
-      - figures/${profile}/gmm_success.pdf:
+      - figures/${profile}/lift_main.pdf:
           cache: false
-      - figures/${profile}/diffusion_success.png:
+      - results/${profile}/claims.csv:
           cache: false
-      - figures/${profile}/diffusion_success.pdf:
-          cache: false
-      - results/${profile}/summary.csv:
-          cache: false
-
-  kitchen_figures:
-    cmd: python scripts/run_notebook.py notebooks/08_kitchen.py params/08_kitchen.yaml runs/${profile}/notebooks/08_kitchen.ipynb
-    deps:
-      - notebooks/08_kitchen.py
-      - scripts/run_notebook.py
-      - uarrl/plotting.py
-      - uarrl/experiments/results.py
-      - results/${profile}/base_policies/kitchen-complete-diffusion.json
-      - results/${profile}/base_policies/kitchen-partial-diffusion.json
-      - results/${profile}/base_policies/kitchen-mixed-diffusion.json
-      - results/${profile}/runs/kitchen-complete-diffusion_ours-distance
-      - results/${profile}/runs/kitchen-complete-diffusion_ours-ensemble
-      - results/${profile}/runs/kitchen-complete-diffusion_rpl
-      - results/${profile}/runs/kitchen-complete-diffusion_policy-decorator
-      - results/${profile}/runs/kitchen-complete-diffusion_ibrl
-      - results/${profile}/runs/kitchen-complete-diffusion_dppo
-      - results/${profile}/runs/kitchen-partial-diffusion_ours-distance
-      - results/${profile}/runs/kitchen-partial-diffusion_ours-ensemble
-      - results/${profile}/runs/kitchen-mixed-diffusion_ours-distance
-      - results/${profile}/runs/kitchen-mixed-diffusion_ours-ensemble
-    params:
-      - params/profile.yaml:
-          - profile
-      - params/08_kitchen.yaml:
-    outs:
-      - runs/${profile}/notebooks/08_kitchen.ipynb
-      - figures/${profile}/kitchen_complete.png:
-          cache: false
-      - figures/${profile}/kitchen_complete.pdf:
-          cache: false
-      - figures/${profile}/kitchen_ablation.png:
-          cache: false
-      - figures/${profile}/kitchen_ablation.pdf:
-          cache: false
-      - results/${profile}/kitchen_summary.csv:
+      - results/${profile}/claims.md:
           cache: false
 
   paper_figures:  # the paper-profile figures of docs/, redrawn from the run records in git in seconds

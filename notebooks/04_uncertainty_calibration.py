@@ -22,8 +22,8 @@
 # * **ensemble variance** (Eq. 4): the variance of the members' sampled actions, averaged
 #   over action dimensions (the diffusion ensembles).
 #
-# It runs once per family of tasks (robosuite's, Franka Kitchen's), so each family's runs need
-# only its own base policies. For every state of the evaluation episodes of each base policy
+# It runs once per family of base policies (the main job's Lift GMM, the rest of robosuite's, Franka
+# Kitchen's), so each family's runs need only its own base policies. For every state of the evaluation episodes of each base policy
 # (50 in the paper profile) it asks how well U tells
 # states of failed episodes from states of successful ones (AUROC), and it chooses the initial
 # threshold U per task as a quantile of U on the successful episodes' states, set beside the
@@ -31,8 +31,8 @@
 # distance / number of dataset rows on raw observations), shown as `distance-authors`.
 
 # %% tags=["parameters"]
-family = "robosuite"  # which family of base policies (the DVC foreach runs each): robosuite or kitchen
-policies = {"robosuite": ["lift-gmm", "can-gmm", "square-gmm", "lift-mlp", "can-diffusion", "square-diffusion"],
+family = "lift"  # which family of base policies (a DVC stage each): lift, robosuite or kitchen
+policies = {"lift": ["lift-gmm"], "robosuite": ["can-gmm", "square-gmm", "lift-mlp", "can-diffusion", "square-diffusion"],
             "kitchen": ["kitchen-complete-diffusion", "kitchen-partial-diffusion", "kitchen-mixed-diffusion"]}
 quantile = 0.9  # U is this quantile of U(s) over states of successful base-policy episodes
 seed = 0

@@ -5,5 +5,5 @@ num_mh: 300
 seed: 0
 workers: 2
 profiles:
-  quick: {num_ph: 30, num_mh: 36}  # MH: 6 per operator
+  quick: {}  # robomimic's sizes, as the paper profile: the main job trains Lift's GMM base on them (3 min for Lift)
   smoke: {num_ph: 2, num_mh: 6, workers: 1}  # 8 episodes: two worker processes would cost more than they save

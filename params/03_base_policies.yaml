@@ -27,9 +27,9 @@ curve_episodes: 10
 workers: 2
 device: auto
 profiles:
-  quick:  # a sixth to two fifths of the steps (GMM training dominates the quick base policies)
+  quick:  # Lift's GMM (the main job's base) as in the paper profile; the paper grid's others a sixth to two fifths
+    # of the steps (GMM training dominated the quick base policies)
     policies:
-      lift-gmm: {steps: 400}
       can-gmm: {steps: 800}
       square-gmm: {steps: 800}
       lift-mlp: {steps: 600}
@@ -40,8 +40,9 @@ profiles:
       kitchen-complete-diffusion: {steps: 1000, ensemble: 2, policy_kwargs: {hidden_sizes: [256, 256, 256]}}
       kitchen-partial-diffusion: {steps: 1000, ensemble: 2, policy_kwargs: {hidden_sizes: [256, 256, 256]}}
       kitchen-mixed-diffusion: {steps: 1000, ensemble: 2, policy_kwargs: {hidden_sizes: [256, 256, 256]}}
-    eval_episodes: 6  # the quick table is a pipeline check: its intervals are wide
-    curve_points: 0  # no success-during-training curve: the final evaluation is what the runs use
+    # the paper profile's 50 evaluation episodes: U is calibrated on their states (notebook 04), and the main
+    # job's figure marks the base's success; no success-during-training curve
+    curve_points: 0
   smoke:
     policies:
       lift-gmm: {steps: 4, policy_kwargs: {hidden_size: 8, num_layers: 1, seq_len: 4}}

@@ -70,15 +70,16 @@ device: auto
 study: null  # the pipeline's folders (an interactive run of the notebook writes to the study `scratch`)
 profiles:
   paper: {}  # the values above
-  quick:  # the paper's settings for 500 steps, updates from step 125, 2 seeds: a pipeline check, not the paper's curves
+  quick:  # the main job: every run's first 2e3 env steps with the paper's settings, 5 seeds (its 4 Lift cells' times:
+    # results/quick/stage_times.csv); the paper grid's cells (paper/dvc.yaml) alike, hours in all
     run:
-      seeds: [0, 1]
-      total_steps: 500  # every base (44 cells must fit the hour: evaluations are most of a cell)
-      eval_every: 500  # evaluated at the start and the end only
-      eval_episodes: 2  # 4 episodes per point over the 2 seeds (1000 steps and 3 episodes took the pipeline to 72 min)
-      sac: {learning_starts: 125}
-      ibrl: {hidden_sizes: [256, 256], learning_starts: 125}  # 1024-wide ensembles are GPU-sized
-      dppo: {n_steps: 250}  # two PPO updates in 500 steps
+      seeds: [0, 1, 2, 3, 4]
+      total_steps: 2000  # every base: updates from step 1000 (SACConfig.learning_starts), RPL's fall shows by 2e3
+      eval_every: 1000
+      eval_episodes: 10  # 50 episodes per point over the 5 seeds
+      ibrl: {hidden_sizes: [256, 256]}  # 1024-wide ensembles are GPU-sized: 4.9 updates a second on a CPU core
+      dppo: {n_steps: 500}  # four PPO updates in 2e3 steps
+    workers: 3  # 5 seeds on 2 cores: 3 then 2 runs side by side keep both cores busy (2 at a time idles one for the fifth)
   smoke:
     run:
       seeds: [0]  # one run a cell: the smoke pipeline checks plumbing (seed aggregation: tests/test_results.py)

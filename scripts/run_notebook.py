@@ -15,6 +15,10 @@ mapping, profile name -> overrides of its top-level values. The active profile i
 ``params/profile.yaml`` (or ``-p profile NAME``); it is passed to notebooks that declare a
 ``profile`` parameter, which keep their files under that profile's folders
 (:mod:`uarrl.experiments.layout`).
+
+A stage's run (an output under ``runs/``, as every DVC stage writes it) records its wall time in
+``results/<profile>/stage_times.csv`` (one row per executed notebook, replaced when it runs again), so a
+change to the pipeline shows in git what it cost.
 """
 
 from __future__ import annotations
@@ -24,6 +28,8 @@ import glob
 import os
 import sys
 import tempfile
+import time
+from datetime import datetime, timezone
 from pathlib import Path
 
 # nbformat validates notebooks with jsonschema, whose import builds the grammar of an optional
@@ -64,6 +70,19 @@ def check_names(notebook, params: dict, source: Path) -> None:
         sys.exit(f"unknown parameters for {source}: {', '.join(unknown)} (declared: {', '.join(sorted(declared))})")
 
 
+def record_time(output: Path, profile: str, seconds: float) -> None:
+    """Replace the output's row in ``results/<profile>/stage_times.csv`` (for a stage's output: relative, under runs/)."""
+    if output.is_absolute() or output.parts[0] != "runs":
+        return
+    import pandas as pd
+
+    from uarrl.experiments.results import write_rows
+
+    row = pd.DataFrame([{"notebook": output.stem, "seconds": round(seconds, 1), "cores": os.cpu_count(),
+                         "finished": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}])
+    write_rows(Path("results") / profile / "stage_times.csv", row, key=["notebook"])
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("notebook", type=Path)
@@ -77,6 +96,7 @@ def main(argv: list[str] | None = None) -> None:
         params = load_params(args.params, args.p, args.profile_file)
     except (OSError, ValueError) as err:  # one line naming the file and the problem, no traceback
         sys.exit(str(err))
+    profile = params["profile"]
     notebook = jupytext.read(args.notebook)
     check_names(notebook, params, args.notebook)
     args.output.parent.mkdir(parents=True, exist_ok=True)
@@ -92,6 +112,7 @@ def main(argv: list[str] | None = None) -> None:
         # has nothing left to do at exit; a graceful shutdown waited 2.5 s for it to quit, then
         # sent SIGTERM, 3.1 s idle after every run notebook (0.3 s this way)
         # the user's umask, stale temporaries removed; ".ipynb" last, as papermill wants it
+        start = time.perf_counter()
         with atomic_path(args.output, suffix=".tmp.ipynb") as tmp_out:
             papermill.execute_notebook(
                 source, tmp_out, parameters=params, cwd=str(args.notebook.resolve().parent),
@@ -99,6 +120,8 @@ def main(argv: list[str] | None = None) -> None:
             )
     finally:
         Path(source).unlink(missing_ok=True)
+    record_time(args.output, profile, time.perf_counter() - start)
+
 
 if __name__ == "__main__":
     main()

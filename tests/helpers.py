@@ -15,7 +15,22 @@ import yaml
 from uarrl.envs.manipulation import obs_dim
 
 ROOT = Path(__file__).resolve().parents[1]
-GENERATED = ("data/", "runs/", "results/", "figures/", "dvc.lock")
+GENERATED = ("data/", "runs/", "results/smoke/", "figures/smoke/", "dvc.lock", "paper/dvc.lock")
+# the two pipelines: the main job (dvc.yaml, `dvc repro`) and the rest of the paper's grid, each with its run cells
+PIPELINES = {"": ("dvc.yaml", "params/cells.yaml"), "paper/dvc.yaml:": ("paper/dvc.yaml", "params/paper_cells.yaml")}
+
+
+def pipeline_cells(prefix=None) -> dict:
+    """The run cells of one pipeline (its stage-address prefix: "" or "paper/dvc.yaml:"), or of both."""
+    prefixes = PIPELINES if prefix is None else [prefix]
+    return {key: cell for p in prefixes
+            for key, cell in yaml.safe_load((ROOT / PIPELINES[p][1]).read_text())["cells"].items()}
+
+
+def pipeline_stages() -> dict:
+    """Every stage definition of both pipelines, by DVC address ("claims", "paper/dvc.yaml:figures")."""
+    return {prefix + name: stage for prefix, (path, _) in PIPELINES.items()
+            for name, stage in yaml.safe_load((ROOT / path).read_text())["stages"].items()}
 
 
 def load_runner():
@@ -102,9 +117,13 @@ def run_stages(project, stages):
             other.wait()
     theirs = (spare / "repro.log").read_text()
     assert other.returncode == 0, f"dvc repro in {spare} failed:\n{theirs[-3000:]}"
-    lock = yaml.safe_load((spare / "dvc.lock").read_text())["stages"]
+    def lock_of(where, stage):  # the dvc.lock file holding a stage address, and the stage's name in it
+        prefix, _, name = stage.rpartition(":")
+        return where / (Path(prefix).parent / "dvc.lock" if prefix else "dvc.lock"), name or stage
+
     for stage in there:
-        for out in lock[stage]["outs"]:
+        path, name = lock_of(spare, stage)
+        for out in yaml.safe_load(path.read_text())["stages"][name]["outs"]:
             source, target = spare / out["path"], project / out["path"]
             if source.is_dir():
                 shutil.copytree(source, target, dirs_exist_ok=True)
@@ -113,15 +132,17 @@ def run_stages(project, stages):
                 shutil.copy2(source, target)
     shutil.copytree(spare / ".dvc" / "cache", project / ".dvc" / "cache", dirs_exist_ok=True,
                     copy_function=lambda src, dst: Path(dst).exists() or shutil.copy2(src, dst))  # read-only files
-    merged = yaml.safe_load((project / "dvc.lock").read_text())
-    merged["stages"].update({stage: lock[stage] for stage in there})
-    (project / "dvc.lock").write_text(yaml.safe_dump(merged, sort_keys=False))
+    for stage in there:
+        (source, name), (target, _) = lock_of(spare, stage), lock_of(project, stage)
+        merged = yaml.safe_load(target.read_text()) if target.exists() else {"schema": "2.0", "stages": {}}
+        merged["stages"][name] = yaml.safe_load(source.read_text())["stages"][name]
+        target.write_text(yaml.safe_dump(merged, sort_keys=False))
     shutil.rmtree(spare)
     return re.findall(r"Running stage '([^']+)'", ours + theirs)
 
 
 def smoke_project(dest, *targets):
-    """A copy of the project as a fresh clone has it (no data, runs, results or figures), in the
+    """A copy of the project as a fresh clone has it (no data, runs or smoke-profile results and figures), in the
     smoke profile, after `dvc repro <targets>`."""
     files = sh("git", "ls-files", "-co", "--exclude-standard", cwd=ROOT).stdout.split()
     for name in files:

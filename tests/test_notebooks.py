@@ -14,7 +14,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from helpers import load_runner, run_notebook, write_cell
+from helpers import PIPELINES, load_runner, pipeline_cells, pipeline_stages, run_notebook, write_cell
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -129,7 +129,7 @@ def test_every_cell_and_condition_of_the_params_builds_valid_run_specs(profile):
 
     settings = load_params(ROOT / "params/05_residual_rl.yaml", [["profile", profile]],
                            ROOT / "params/profile.yaml")["run"]  # notebook 05's run settings, as it reads them
-    cells = yaml.safe_load((ROOT / "params/cells.yaml").read_text())["cells"].values()
+    cells = pipeline_cells().values()
     built = 0
     for cell in cells:
         for condition in settings["conditions"]:
@@ -149,14 +149,14 @@ def test_every_cell_and_condition_of_the_params_builds_valid_run_specs(profile):
     assert [(s.seed, s.total_steps, s.sac["residual_scale"]) for s in can] == [(0, 30000, 0.1), (1, 30000, 0.1), (2, 30000, 0.1)]
 
 
-def test_the_run_cells_track_every_value_of_their_params_file():
-    """dvc.yaml lists the params keys a run cell reads (its own base's and condition's only); a key
-    added to params/04 but not listed there would not rerun the cells when edited."""
-    import yaml
-
+@pytest.mark.parametrize("pipeline", PIPELINES)
+def test_the_run_cells_track_every_value_of_their_params_file(pipeline):
+    """Each pipeline's runs stage lists the params keys a run cell reads (its own base's and condition's only); a
+    key added to params/05 but not listed there would not rerun the cells when edited. Both list the same."""
     from uarrl.experiments.layout import PROFILES
 
-    stage = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["runs"]["do"]
+    stage = pipeline_stages()[f"{pipeline}runs"]["do"]
+    assert stage["params"] == pipeline_stages()["runs"]["do"]["params"]
     tracked = next(entry["params/05_residual_rl.yaml"] for entry in stage["params"]
                    if "params/05_residual_rl.yaml" in entry)
     params = yaml.safe_load((ROOT / "params/05_residual_rl.yaml").read_text())
@@ -176,26 +176,45 @@ def leaves(value):
     return {value} if isinstance(value, str) else set()
 
 
-FIGURE_STAGES = {"critic_ablation": "06_critic_ablation", "threshold_ablations": "07_threshold_ablations",
-                 "kitchen_figures": "08_kitchen", "figures": "09_figures"}
+FIGURE_STAGES = {"paper/dvc.yaml:critic_ablation": "06_critic_ablation",
+                 "paper/dvc.yaml:threshold_ablations": "07_threshold_ablations",
+                 "paper/dvc.yaml:kitchen_figures": "08_kitchen", "paper/dvc.yaml:figures": "09_figures"}
 
 
 @pytest.mark.parametrize("stage", FIGURE_STAGES)
 def test_a_figure_stage_depends_on_exactly_the_cells_its_params_draw(stage):
     """A cell drawn but not a dependency would leave the figure stale after that cell reran; one named in the
-    panels but not in params/cells.yaml would have no stage to make it."""
-    cells = yaml.safe_load((ROOT / "params/cells.yaml").read_text())["cells"]
+    panels but in neither pipeline's cells would have no stage to make it."""
+    cells = pipeline_cells()
     drawn = leaves(yaml.safe_load((ROOT / f"params/{FIGURE_STAGES[stage]}.yaml").read_text()))
-    deps = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"][stage]["deps"]
+    deps = pipeline_stages()[stage]["deps"]
     prefix = "results/${profile}/runs/"
-    assert drawn and drawn <= set(cells), f"cells drawn by {stage} but not in params/cells.yaml: {drawn - set(cells)}"
+    assert drawn and drawn <= set(cells), f"cells drawn by {stage} but in no pipeline's cells: {drawn - set(cells)}"
     assert {d.removeprefix(prefix) for d in deps if d.startswith(prefix)} == drawn
 
 
+def test_the_claims_stage_depends_on_every_record_its_comparisons_read():
+    """Notebook 11 draws the main job's cells and compares record groups: each must be a dependency of its stage
+    (so a rerun of a cell or a new paper record redoes the table), and its cells must be the main job's."""
+    params = yaml.safe_load((ROOT / "params/11_claims.yaml").read_text())
+    deps = set(pipeline_stages()["claims"]["deps"])
+    drawn = leaves(params["panels"])
+    assert drawn == set(pipeline_cells("")), "the main job's figure draws exactly the main job's cells"
+    globs = leaves([[c["a"]["records"], c["b"]["records"]] for claim in params["claims"].values()
+                    for c in claim["comparisons"]])
+    for pattern in globs:
+        folder = pattern.replace("{profile}", "${profile}")
+        folder = folder.rsplit("/", 1)[0] if set("*?[") & set(folder) else folder  # a glob: its folder
+        assert folder in deps, f"{pattern}: {folder} is not a dependency of the claims stage"
+    assert {f"results/${{profile}}/runs/{cell}" for cell in drawn} <= deps
+
+
 def test_every_cell_is_named_by_its_base_method_and_condition():
-    """The stage name runs@<cell> and the records' folder are the cell's name: it must say what runs there."""
-    cells = yaml.safe_load((ROOT / "params/cells.yaml").read_text())["cells"]
-    for name, cell in cells.items():
+    """The stage name runs@<cell> and the records' folder are the cell's name: it must say what runs there. No
+    cell is in both pipelines."""
+    main, paper = pipeline_cells(""), pipeline_cells("paper/dvc.yaml:")
+    assert main and paper and not set(main) & set(paper)
+    for name, cell in {**main, **paper}.items():
         suffix = "" if cell["condition"] == "default" else f"_{cell['condition']}"
         assert name == f"{cell['base']}_{cell['method']}{suffix}"
 

@@ -40,10 +40,11 @@ def test_a_curve_without_records_is_named(tmp_path):
 def test_every_figure_the_readme_and_docs_show_is_a_pipeline_output():
     import re
 
-    outs = re.findall(r"- (figures/[^:\s]+\.(?:png|pdf))", (ROOT / "dvc.yaml").read_text())
+    outs = [out for pipeline in ("dvc.yaml", "paper/dvc.yaml")
+            for out in re.findall(r"- (figures/[^:\s]+\.(?:png|pdf))", (ROOT / pipeline).read_text())]
     patterns = [re.compile(re.sub(r"\\\$\\\{[a-z.]+\\\}", "[^/]+", re.escape(out))) for out in outs]
     shown = {m.removeprefix("../") for page in [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
              for m in re.findall(r"(?:\.\./)?figures/[\w./-]+\.(?:png|pdf)", page.read_text())}
     assert len(shown) > 5
     missing = sorted(f for f in shown if not any(p.fullmatch(f) for p in patterns))
-    assert not missing, f"figures shown but drawn by no dvc.yaml stage: {missing}"
+    assert not missing, f"figures shown but drawn by no stage of dvc.yaml or paper/dvc.yaml: {missing}"

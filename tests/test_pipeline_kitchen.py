@@ -1,5 +1,5 @@
 """Franka Kitchen's pipeline, datasets -> base policies -> calibration -> runs -> figures, under
-`dvc repro kitchen_figures` with the smoke profile, in a project of its own (see test_pipeline.py)."""
+`dvc repro paper/dvc.yaml:kitchen_figures` with the smoke profile, in a project of its own (see test_pipeline.py)."""
 
 import json
 
@@ -11,7 +11,7 @@ from helpers import sh, smoke_project
 
 @pytest.fixture(scope="module")
 def project(tmp_path_factory):
-    return smoke_project(tmp_path_factory.mktemp("kitchen"), "kitchen_figures")
+    return smoke_project(tmp_path_factory.mktemp("kitchen"), "paper/dvc.yaml:kitchen_figures")
 
 
 def test_smoke_pipeline_trains_and_calibrates_the_kitchen_base_policies(project):
