@@ -62,9 +62,10 @@ base = json.loads((layout.results / "base_policies" / f"{base_policy}.json").rea
 # %% [markdown]
 # ## Lift: ours against the baselines over the first steps
 #
-# Left, success of the deterministic policy every evaluation (the dashed line is the base alone); right,
-# the share of evaluation steps on which the base acted alone: RPL and IBRL never let it, Policy
-# Decorator's switch and ours' gate do.
+# Left, success every evaluation (the dashed line is the base alone); right, the share of evaluation
+# steps on which the base's action was executed unchanged: never for RPL; for IBRL where its critic
+# prefers the base's proposal to its actor's; almost always for Policy Decorator early on (its residual
+# is switched in with a probability that grows over H = 4e5 steps); for ours where U(s) < tau.
 
 # %%
 fig, axes = plt.subplots(1, 2, figsize=(11, 3.9))

@@ -65,3 +65,14 @@ def test_the_claims_table_reads_the_records_a_comparison_names(tmp_path):
     claims["strategies"]["comparisons"][0]["a"]["where"] = {"setting": "to 1"}
     with pytest.raises(ValueError, match="no records of"):
         claims_table(tmp_path, claims, "quick")
+
+
+def test_the_readme_shows_the_verdicts_of_the_committed_claims_table():
+    """The README's claims table is copied from results/quick/claims.csv by hand: its verdicts must follow it."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    committed = pd.read_csv(root / "results" / "quick" / "claims.csv").drop_duplicates("claim")["verdict"].tolist()
+    readme = (root / "README.md").read_text()
+    table = readme[readme.index("| the paper's claim |"):].split("\n\n")[0].splitlines()[2:]
+    assert [row.rstrip(" |").rsplit("|", 1)[1].strip() for row in table] == committed
