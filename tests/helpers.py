@@ -13,6 +13,7 @@ import pandas as pd
 import yaml
 
 from uarrl.envs.manipulation import obs_dim
+from uarrl.experiments.results import write_rows
 
 ROOT = Path(__file__).resolve().parents[1]
 GENERATED = ("data/", "runs/", "results/smoke/", "figures/smoke/", "dvc.lock", "paper/dvc.lock")
@@ -137,6 +138,8 @@ def run_stages(project, stages):
         merged = yaml.safe_load(target.read_text()) if target.exists() else {"schema": "2.0", "stages": {}}
         merged["stages"][name] = yaml.safe_load(source.read_text())["stages"][name]
         target.write_text(yaml.safe_dump(merged, sort_keys=False))
+    for times in spare.glob("results/*/stage_times.csv"):  # the stage times the copy's notebooks recorded
+        write_rows(project / times.relative_to(spare), pd.read_csv(times), key=["notebook"])
     shutil.rmtree(spare)
     return re.findall(r"Running stage '([^']+)'", ours + theirs)
 

@@ -22,11 +22,11 @@ FIGURES = ("paper/dvc.yaml:figures", "paper/dvc.yaml:critic_ablation", "paper/dv
 @pytest.fixture(scope="module")
 def project(tmp_path_factory):
     project = smoke_project(tmp_path_factory.mktemp("project"), "calibration_lift", "paper/dvc.yaml:calibration_robosuite")
-    run_stages(project, [f"{prefix}runs@{key}" for prefix in PIPELINES for key, cell in pipeline_cells(prefix).items()
-                         if not cell["base"].startswith("kitchen")])
+    run_stages(project, ["point_gap_claims"] + [f"{prefix}runs@{key}" for prefix in PIPELINES
+                                                for key, cell in pipeline_cells(prefix).items()
+                                                if not cell["base"].startswith("kitchen")])
     ran = run_stages(project, list(FIGURES))
-    # every cell found up to date, those of the copy included; the claims need the 2-D task's runs too
-    assert sorted(ran) == sorted([*FIGURES, "point_gap_claims"])
+    assert sorted(ran) == sorted(FIGURES)  # every cell (and the 2-D task the claims read) found up to date
     return project
 
 

@@ -47,4 +47,4 @@ def test_smoke_pipeline_runs_and_draws_franka_kitchen(project):
     assert (decorator["learner_score"] == decorator["learner_return_mean"] / 4).all()  # residual always on
     sac = json.loads((cell / "kitchen-mixed-diffusion_ours-ensemble_s0.json").read_text())["sac"]
     assert (sac["actor_lr"], sac["critic_lr"]) == (1e-5, 1e-3)  # the paper's Kitchen learning rates
-    assert "up to date" in sh("dvc", "status", "kitchen_figures", cwd=project).stdout
+    assert "up to date" in sh("dvc", "status", "paper/dvc.yaml:kitchen_figures", cwd=project).stdout
