@@ -13,7 +13,7 @@ base_policy: lift-gmm  # its level alone is marked, with the paper's
 bootstrap_seed: 0
 claims:
   early-phase:
-    claim: "Lift: while the residual explores, the gate keeps ours near its base; RPL's residual, always on, is not kept"
+    claim: "Lift, early in training: ours dips less than RPL, whose residual acts on every state (ours: where U(s) >= tau)"
     paper: "Fig. 3: ours dips briefly, then climbs to ~1.0 by 2.5e5 steps; RPL improves only on Lift, slowly"
     evidence: "main job, figures/{profile}/lift_main.png"
     comparisons:
