@@ -34,6 +34,7 @@ def test_the_interval_of_a_difference_brackets_it_and_excludes_0_only_for_a_clea
     _, lo, hi = difference(noisy, noisy[::-1] * 0.9)
     assert lo < 0 < hi and outcome(lo, hi, ">") == "not shown"
     assert np.isnan(difference(np.array([0.5]), np.array([0.1]))[1:]).all()
+    assert difference(np.full(5, 0.6), np.zeros(5)) == pytest.approx((0.6, 0.6, 0.6))  # no spread: the point
     assert outcome(float("nan"), float("nan"), ">") == "not shown"  # one run a side: no interval, no claim
     assert difference(high, low, seed=3) == difference(high, low, seed=3)  # seeded
 
