@@ -32,7 +32,13 @@
 # %% tags=["parameters"]
 panels = {"Lift (MH), GMM base": {"ours (distance)": "lift-gmm_ours-distance", "RPL": "lift-gmm_rpl"}}
 base_policy = "lift-gmm"  # its level alone is marked on the figure
-claims = {}  # name -> {claim, paper, evidence, comparisons}: params/11_claims.yaml
+claims = {  # name -> {claim, paper, evidence, comparisons}: the pipeline's are params/11_claims.yaml's
+    "early-phase": {
+        "claim": "Lift, early in training: ours dips less than RPL", "paper": "Fig. 3", "evidence": "main job",
+        "comparisons": [{"label": "ours vs RPL", "measure": "lowest",
+                         "a": {"records": "results/{profile}/runs/lift-gmm_ours-distance/*_s[0-9]*.csv"},
+                         "b": {"records": "results/{profile}/runs/lift-gmm_rpl/*_s[0-9]*.csv"}}]},
+}
 bootstrap_seed = 0
 profile = "quick"
 root = ".."
