@@ -94,6 +94,12 @@ def sh(*args, cwd, check=True):
     return result
 
 
+def lock_file(project, stage):
+    """The dvc.lock holding a stage address ("runs@x", "paper/dvc.yaml:runs@x") and the stage's name in it."""
+    prefix, _, name = stage.rpartition(":")
+    return project / (Path(prefix).parent / "dvc.lock" if prefix else "dvc.lock"), name
+
+
 def run_stages(project, stages):
     """`dvc repro` of independent `stages` of `project` (the run cells, the figures), two at a
     time; returns the names of the stages that ran (those of the copy too).
@@ -118,13 +124,12 @@ def run_stages(project, stages):
             other.wait()
     theirs = (spare / "repro.log").read_text()
     assert other.returncode == 0, f"dvc repro in {spare} failed:\n{theirs[-3000:]}"
-    def lock_of(where, stage):  # the dvc.lock file holding a stage address, and the stage's name in it
-        prefix, _, name = stage.rpartition(":")
-        return where / (Path(prefix).parent / "dvc.lock" if prefix else "dvc.lock"), name or stage
-
+    locks, entries = {}, {}  # the copy's dvc.lock files, each parsed once, and the entry of each stage it ran
     for stage in there:
-        path, name = lock_of(spare, stage)
-        for out in yaml.safe_load(path.read_text())["stages"][name]["outs"]:
+        path, name = lock_file(spare, stage)
+        entries[stage] = locks.setdefault(path, yaml.safe_load(path.read_text()))["stages"][name]
+    for entry in entries.values():
+        for out in entry["outs"]:
             source, target = spare / out["path"], project / out["path"]
             if source.is_dir():
                 shutil.copytree(source, target, dirs_exist_ok=True)
@@ -133,10 +138,10 @@ def run_stages(project, stages):
                 shutil.copy2(source, target)
     shutil.copytree(spare / ".dvc" / "cache", project / ".dvc" / "cache", dirs_exist_ok=True,
                     copy_function=lambda src, dst: Path(dst).exists() or shutil.copy2(src, dst))  # read-only files
-    for stage in there:
-        (source, name), (target, _) = lock_of(spare, stage), lock_of(project, stage)
+    for target in {lock_file(project, stage)[0] for stage in there}:  # each lock file read and written once
         merged = yaml.safe_load(target.read_text()) if target.exists() else {"schema": "2.0", "stages": {}}
-        merged["stages"][name] = yaml.safe_load(source.read_text())["stages"][name]
+        merged["stages"].update({lock_file(project, stage)[1]: entry for stage, entry in entries.items()
+                                 if lock_file(project, stage)[0] == target})
         target.write_text(yaml.safe_dump(merged, sort_keys=False))
     for times in spare.glob("results/*/stage_times.csv"):  # the stage times the copy's notebooks recorded
         write_rows(project / times.relative_to(spare), pd.read_csv(times), key=["notebook"])
