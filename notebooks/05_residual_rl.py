@@ -60,6 +60,8 @@ run = {  # the cell's settings (params/05_residual_rl.yaml's `run`, merged with 
 only_seeds = None  # e.g. [2]: run only these of the cell's seeds now (a long cell split over sessions)
 target_success = 0.95  # report the first evaluation at or above this
 workers = 2  # runs side by side in worker processes
+executor = "local"  # local | ray: one task per run on a Ray cluster (docs/cluster.md), the same records
+ray = {}  # RayConfig: address (None: a Ray instance here), num_cpus, num_gpus per run, storage, max_retries
 device = "auto"
 profile = "quick"
 root = ".."
@@ -86,10 +88,10 @@ pd.DataFrame([vars(s) for s in specs]).drop(columns=settings).assign(**{k: str(g
 # %% [markdown]
 # ## Run
 # The seeds run `workers` at a time, each in its own process with one torch thread; each shows
-# its own progress bar. A finished run found in its checkpoint is only re-evaluated, not re-run.
+# its own progress bar (on Ray, `executor = "ray"`: one task per seed, one progress line per run and refresh). A finished run found in its checkpoint is only re-evaluated, not re-run.
 
 # %%
-frame = run_experiments(specs, layout, workers=workers, device=device)
+frame = run_experiments(specs, layout, workers=workers, device=device, executor=executor, ray=ray)
 
 # %% [markdown]
 # ## Learning curve

@@ -66,6 +66,10 @@ run:  # a cell's settings, as uarrl.experiments.runs.cell_specs takes them (the 
   horizon: null  # the task's own horizon (robomimic's)
 target_success: 0.95
 workers: 2
+# where the runs execute: local worker processes, or one task per run on a Ray cluster (docs/cluster.md); either
+# gives the same records, so neither is a DVC param of the run stages (switching reruns nothing)
+executor: local  # local | ray
+ray: {address: null, num_cpus: 1, num_gpus: 0, storage: null, max_retries: 3}  # uarrl.experiments.cluster.RayConfig
 device: auto
 study: null  # the pipeline's folders (an interactive run of the notebook writes to the study `scratch`)
 profiles:

@@ -1,7 +1,7 @@
 """Run a learner study: every method x setting x seed of a grid in studies/grids.yaml.
 
     python studies/run_study.py h1-noise [--seeds 0 1] [--steps 60000] [--only std0.1 ...] \
-        [--workers 2] [--root .]
+        [--workers 2] [--root .] [--ray ADDRESS --ray-storage DIR]
 
 The runs use the paper profile's demonstrations, base policy and calibration under ``--root``
 (`dvc repro` with profile paper, or notebooks 01, 03 and 04 on the base) and notebook 05's paper-profile
@@ -13,7 +13,8 @@ of a study stopped early from its checkpoints). Then `python studies/summarize.p
 
 A long study runs from a worktree pinned to a commit, ``PYTHONPATH=<worktree> python
 <worktree>/studies/run_study.py ... --root <checkout>``, so edits to the checkout do not reach
-its workers.
+its workers. ``--ray`` runs them as tasks of a Ray cluster instead (``auto``: the cluster this machine
+belongs to; ``local``: a Ray instance here), checkpointing into ``--ray-storage`` (docs/cluster.md).
 """
 
 from __future__ import annotations
@@ -43,6 +44,8 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--root", type=Path, default=HERE.parent)
+    parser.add_argument("--ray", metavar="ADDRESS", help="run on Ray: a cluster address, 'auto' or 'local'")
+    parser.add_argument("--ray-storage", metavar="DIR", help="the checkpoints' folder on the cluster's shared storage")
     parser.add_argument("--stopped", action="store_true",
                         help="run nothing: write the records so far and the critic of each run from its checkpoint "
                              "(a study stopped early; its JSON says where)")
@@ -51,13 +54,15 @@ def main() -> None:
     code = HERE.parent
     params = load_params(code / "params/05_residual_rl.yaml", [["profile", "paper"]], code / "params/profile.yaml")
     specs = study_specs(grid, params["run"], args.seeds, args.steps, args.only)
-    layout = Layout("paper", args.root, study=args.grid)
+    layout = Layout("paper", args.root, study=args.grid, checkpoint_root=args.ray_storage)
     print(f"{len(specs)} runs of {args.grid}:", " ".join(s.run_id for s in specs), flush=True)
     if args.stopped:
         for spec in specs:
             write_stopped(spec, layout)
     else:
-        run_experiments(specs, layout, workers=args.workers, device=args.device)
+        ray = {"address": None if args.ray == "local" else args.ray, "storage": args.ray_storage}
+        run_experiments(specs, layout, workers=args.workers, device=args.device,
+                        executor="ray" if args.ray else "local", ray=ray)
     for spec in specs:
         if methods.get(spec.method).config is SACConfig:  # ResidualSAC learners, whose critic critic_vs_return reads
             with atomic_path(layout.runs / spec.cell / f"critic_{spec.run_id}.csv") as tmp:

@@ -152,7 +152,8 @@ def test_every_cell_and_condition_of_the_params_builds_valid_run_specs(profile):
 @pytest.mark.parametrize("pipeline", PIPELINES)
 def test_the_run_cells_track_every_value_of_their_params_file(pipeline):
     """Each pipeline's runs stage lists the params keys a run cell reads (its own base's and condition's only); a
-    key added to params/05 but not listed there would not rerun the cells when edited. Both list the same."""
+    key added to params/05 but not listed there would not rerun the cells when edited. Both list the same. The
+    executor's keys are the exception: local or Ray, a run's records are the same (tests/test_cluster.py)."""
     from uarrl.experiments.layout import PROFILES
 
     stage = pipeline_stages()[f"{pipeline}runs"]["do"]
@@ -160,7 +161,9 @@ def test_the_run_cells_track_every_value_of_their_params_file(pipeline):
     tracked = next(entry["params/05_residual_rl.yaml"] for entry in stage["params"]
                    if "params/05_residual_rl.yaml" in entry)
     params = yaml.safe_load((ROOT / "params/05_residual_rl.yaml").read_text())
-    assert sorted({key.split(".")[0] for key in tracked}) == sorted(params)
+    untracked = {"executor", "ray"}
+    assert sorted({key.split(".")[0] for key in tracked} | untracked) == sorted(params)
+    assert not untracked & {key.split(".")[0] for key in tracked}
     assert sorted({key.split(".")[1] for key in tracked if key.startswith("run.")}) == sorted(params["run"])
     assert {"run.total_steps.${item.base}", "run.decay_rate.${item.base}", "run.conditions.${item.condition}",
             "profiles.${profile}"} <= set(tracked)

@@ -158,13 +158,37 @@ def from_params(cls, params, who: str):
         raise ValueError(f"{who}: {err}") from None
 
 
+class _Lines:
+    """A stream for tqdm that ends every refresh with a newline instead of returning the carriage:
+    one whole line per refresh (steps, rate, ETA, the bar's postfix), as log forwarding that works
+    line by line (Ray's) can show it."""
+
+    def __init__(self, stream):
+        self.stream = stream
+
+    def write(self, text: str) -> None:
+        text = text.replace("\r", "").strip("\n")
+        if text.strip():
+            self.stream.write(text + "\n")
+
+    def flush(self) -> None:
+        self.stream.flush()
+
+
 def progress_bar(**kwargs):
-    """A tqdm bar: a widget in JupyterLab, text in a terminal or under ``UARRL_TEXT_PROGRESS=1``.
+    """A tqdm bar: a widget in JupyterLab, text in a terminal or under ``UARRL_TEXT_PROGRESS=1``,
+    one line per refresh (every 30 s at most) under ``UARRL_TEXT_PROGRESS=lines``.
 
     The papermill runner sets ``UARRL_TEXT_PROGRESS`` so that ``dvc repro`` shows progress in
-    the log (a widget would stay invisible there).
+    the log (a widget would stay invisible there); a run on a Ray cluster sets ``lines``.
     """
-    if os.environ.get("UARRL_TEXT_PROGRESS"):
+    mode = os.environ.get("UARRL_TEXT_PROGRESS")
+    if mode == "lines":
+        from tqdm.std import tqdm
+
+        kwargs.update(file=_Lines(kwargs.get("file") or sys.stderr), position=0,
+                      mininterval=max(30.0, kwargs.get("mininterval", 0.0)))
+    elif mode:
         from tqdm.std import tqdm
     else:
         from tqdm.auto import tqdm

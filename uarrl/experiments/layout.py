@@ -29,11 +29,16 @@ class Layout:
     profile: str
     root: Path = Path(".")
     study: str | None = None  # a learner study keeps its runs apart from the pipeline's
+    # where run checkpoints live instead of <root>/runs (a folder every node of a cluster sees:
+    # docs/cluster.md); the checkpoints go under <checkpoint_root>/<profile>/ as they would under runs/
+    checkpoint_root: Path | None = None
 
     def __post_init__(self):
         if self.profile not in PROFILES:
             raise ValueError(f"unknown profile {self.profile!r}; choose one of {PROFILES}")
         object.__setattr__(self, "root", Path(self.root))
+        if self.checkpoint_root is not None:
+            object.__setattr__(self, "checkpoint_root", Path(self.checkpoint_root))
         if self.study is not None and not self.study.replace("-", "").replace("_", "").isalnum():
             raise ValueError(f"a study name is letters, digits, '-' and '_', got {self.study!r}")
 
@@ -47,9 +52,8 @@ class Layout:
 
     @property
     def checkpoints(self) -> Path:
-        if self.study is not None:
-            return self.root / "runs" / self.profile / "studies" / self.study
-        return self.root / "runs" / self.profile / "rl"
+        runs = (self.root / "runs" if self.checkpoint_root is None else self.checkpoint_root) / self.profile
+        return runs / "studies" / self.study if self.study is not None else runs / "rl"
 
     @property
     def results(self) -> Path:

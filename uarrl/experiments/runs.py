@@ -25,6 +25,7 @@ import json
 import os
 import sys
 import time
+import dataclasses
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
@@ -43,6 +44,7 @@ from uarrl.envs.kitchen import TASKS as KITCHEN_TASKS
 from uarrl.envs.kitchen import normalized_score
 from uarrl.experiments.base_policies import BasePolicySpec, base_training_data, file_sha256
 from uarrl.experiments.calibration import make_metric
+from uarrl.experiments.cluster import RayConfig, map_on_ray
 from uarrl.experiments.layout import Layout
 from uarrl.io import atomic_path
 from uarrl.policies import load_policy
@@ -271,11 +273,20 @@ def provenance(spec: RunSpec, layout: Layout) -> dict:
 
 def run_experiment(spec: RunSpec, layout: Layout, device: str = "auto", progress: bool = True,
                    position: int = 0) -> pd.DataFrame:
-    """Run (or resume) ``spec`` under ``layout``; write and return its evaluation records.
+    """Run (or resume) ``spec`` under ``layout``; write and return its evaluation records."""
+    frame, settings = train_run(spec, layout, device, progress, position)
+    write_run(spec, layout, frame, settings)
+    return frame
+
+
+def train_run(spec: RunSpec, layout: Layout, device: str = "auto", progress: bool = True,
+              position: int = 0) -> tuple[pd.DataFrame, dict]:
+    """Run (or resume) ``spec`` under ``layout``: its evaluation records and its settings as resolved.
 
     A checkpoint of this run is resumed only if it was written with the same settings, the same
     base policy file and the same learning code (:func:`code_version`); otherwise the run starts
-    over, as ``dvc repro`` expects after a change.
+    over, as ``dvc repro`` expects after a change. Nothing is written but the checkpoint
+    (:func:`write_run` writes the records, where the caller is: a cluster's head, say).
     """
     base_path = layout.base_policies / f"{spec.base}.pt"
     if not base_path.is_file():
@@ -317,16 +328,18 @@ def run_experiment(spec: RunSpec, layout: Layout, device: str = "auto", progress
         if sys.__stderr__ is not None and sys.stdout is not sys.__stdout__:  # in a notebook: the console too
             print(message, file=sys.__stderr__, flush=True)
         records, agent = train(resume=False)
-    frame = records_frame(spec, base_spec, records)
+    # the learner's settings as resolved (defaults included), so a record says what it ran with
+    learner = {k: v for k, v in asdict(agent.cfg).items() if k != "device"}
+    return records_frame(spec, base_spec, records), {**asdict(spec), "learner": learner, "provenance": cfg.provenance}
+
+
+def write_run(spec: RunSpec, layout: Layout, frame: pd.DataFrame, settings: dict) -> None:
+    """A run's records as ``<cell>/<run_id>.csv`` and its settings as the JSON beside it, each written whole."""
     folder = layout.runs / spec.cell
     with atomic_path(folder / f"{spec.run_id}.csv") as tmp:
         frame.to_csv(tmp, index=False)
     with atomic_path(folder / f"{spec.run_id}.json") as tmp:
-        # the learner's settings as resolved (defaults included), so a record says what it ran with
-        learner = {k: v for k, v in asdict(agent.cfg).items() if k != "device"}
-        Path(tmp).write_text(json.dumps({**asdict(spec), "learner": learner, "provenance": cfg.provenance},
-                                        indent=2) + "\n")
-    return frame
+        Path(tmp).write_text(json.dumps(settings, indent=2) + "\n")
 
 
 def records_frame(spec: RunSpec, base_spec: BasePolicySpec, records: list[dict]) -> pd.DataFrame:
@@ -348,14 +361,23 @@ def _worker(args) -> pd.DataFrame:
     return run_experiment(spec, layout, device, progress, position)
 
 
+EXECUTORS = ("local", "ray")
+
+
 def run_experiments(specs: list[RunSpec], layout: Layout, workers: int = 2, device: str = "auto",
-                    progress: bool = True) -> pd.DataFrame:
+                    progress: bool = True, executor: str = "local", ray: dict | None = None) -> pd.DataFrame:
     """Run several specs (the seeds of a cell), ``workers`` at a time in worker processes.
 
     Each worker gets ``cpu_count // workers`` torch threads: on 2 cores two 1-thread runs side
     by side finish more runs per hour than one 2-thread run after the other
-    (``benchmarks/bench_parallel_runs.py``).
+    (``benchmarks/bench_parallel_runs.py``). ``executor="ray"`` runs them as tasks of a Ray
+    cluster instead, with ``ray``'s settings (:class:`uarrl.experiments.cluster.RayConfig`;
+    ``workers`` is then the cluster's to decide).
     """
+    if executor not in EXECUTORS:
+        raise ValueError(f"unknown executor {executor!r}; choose one of {EXECUTORS}")
+    if executor == "ray":
+        return _run_on_ray(specs, layout, device, RayConfig.from_params(ray))
     threads = max(1, (os.cpu_count() or 1) // max(1, workers))
     jobs = [(spec, layout, device, progress, i % max(1, workers), threads) for i, spec in enumerate(specs)]
     if workers <= 1 or len(specs) <= 1:
@@ -363,3 +385,19 @@ def run_experiments(specs: list[RunSpec], layout: Layout, workers: int = 2, devi
     else:  # each run shows its own bar
         frames = map_jobs(_worker, jobs, min(workers, len(specs)), disable=True)
     return pd.concat(frames, ignore_index=True)
+
+
+def _train_job(job) -> tuple[pd.DataFrame, dict]:
+    spec, layout, device = job
+    return train_run(spec, layout, device, progress=True)
+
+
+def _run_on_ray(specs: list[RunSpec], layout: Layout, device: str, config: RayConfig) -> pd.DataFrame:
+    """One Ray task per spec, checkpointing into ``config.storage``; each run's records are written here as it ends."""
+    storage = config.storage or layout.checkpoint_root
+    # the nodes find the project and the checkpoints by absolute paths (their working folders differ)
+    remote = dataclasses.replace(layout, root=Path(layout.root).resolve(),
+                                 checkpoint_root=Path(storage).resolve() if storage is not None else None)
+    results = map_on_ray(_train_job, [(spec, remote, device) for spec in specs], config,
+                         on_result=lambda i, result: write_run(specs[i], layout, *result))
+    return pd.concat([frame for frame, _ in results], ignore_index=True)
