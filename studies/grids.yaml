@@ -120,3 +120,23 @@ h7-full-recipe:
     full-b64-std0.1-fixed: {sac: {utd_ratio: 8, actor_every: 4, num_critics: 10, critic_subset: 2,
                                   critic_burn_in: 10000, backup_entropy: false, batch_size: 64,
                                   init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
+h8-demos:
+  about: >-
+    Hypothesis 5 on ours: the critic never sees enough successes to rank actions (one in hundreds of
+    transitions; every RPL screen's critic scored successes at 0.00-0.12 for returns of 0.5-0.6), so half of
+    each batch comes from the base's demonstrations (RLPD's 50/50; their a_b labelled by running the base
+    policy), alone and with 3-step returns (IBRL, RLPD), with the least-drifting learner of the screens (the
+    noise fixed at 0.1, no entropy term in the target) at the default update rate (UTD 1). An addition to the
+    paper's method, reported beside it.
+  base: lift-gmm
+  methods: [ours-distance]
+  seeds: [0, 1]
+  total_steps: 60000
+  eval_every: 5000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    demos-std0.1-fixed-noent: {sac: {demo_ratio: 0.5, backup_entropy: false,
+                                     init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
+    demos-nstep3-std0.1-fixed-noent: {sac: {demo_ratio: 0.5, n_step: 3, backup_entropy: false,
+                                            init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
