@@ -140,3 +140,26 @@ h8-demos:
                                      init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
     demos-nstep3-std0.1-fixed-noent: {sac: {demo_ratio: 0.5, n_step: 3, backup_entropy: false,
                                             init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
+h9-recipe-anchored:
+  about: >-
+    h7's recipe held ours at its base's level for 6e4 steps while its critic sank below every return (-1.2
+    to -1.9 on every transition, returns 0-0.6): the target's minimum over a random 2 of 10 critics is biased
+    low, and with time-outs bootstrapped the bias compounds along each episode. Two anchors: the authors'
+    episode ends (time-outs terminal, successes bootstrapped: their code's, h2) and the target clipped to the
+    reward's range [0, 1] (an addition).
+  base: lift-gmm
+  methods: [ours-distance]
+  seeds: [0, 1]
+  total_steps: 60000
+  eval_every: 5000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    full-b64-std0.1-fixed-authors-ends: {sac: {utd_ratio: 8, actor_every: 4, num_critics: 10, critic_subset: 2,
+                                               critic_burn_in: 10000, backup_entropy: false, batch_size: 64,
+                                               init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585],
+                                               timeout_terminal: true, success_terminal: false}}
+    full-b64-std0.1-fixed-clip: {sac: {utd_ratio: 8, actor_every: 4, num_critics: 10, critic_subset: 2,
+                                       critic_burn_in: 10000, backup_entropy: false, batch_size: 64,
+                                       init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585],
+                                       target_clip: [0.0, 1.0]}}
