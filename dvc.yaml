@@ -314,7 +314,7 @@ stages:
           cache: false
 
   study_summaries:  # a learner study's table and figure, redrawn from its records in git (studies/run_study.py)
-    foreach: [h1-noise, h4-recipe, h5-additions, h6-ours, h7-full-recipe]  # the grids whose records are in git (and study_table's deps below)
+    foreach: [h1-noise, h4-recipe, h5-additions, h6-ours, h7-full-recipe, h8-demos]  # the grids whose records are in git (and study_table's deps below)
     do:
       cmd: python studies/summarize.py ${item}
       deps:
@@ -340,6 +340,7 @@ stages:
       - results/paper/studies/h5-additions/summary.csv
       - results/paper/studies/h6-ours/summary.csv
       - results/paper/studies/h7-full-recipe/summary.csv
+      - results/paper/studies/h8-demos/summary.csv
     outs:
       - docs/study_results.md:
           cache: false
