@@ -21,21 +21,15 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 from uarrl.experiments.layout import Layout  # noqa: E402
-from uarrl.experiments.params import load_params  # noqa: E402
+from uarrl.experiments.params import parse_run_params  # noqa: E402
 from uarrl.experiments.runs import cell_specs, run_experiments  # noqa: E402
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--profile", default=None, help="default: params/profile.yaml's")
     parser.add_argument("--cells", type=Path, nargs="+",
                         default=[ROOT / "params/cells.yaml", ROOT / "params/paper_cells.yaml"])
     parser.add_argument("--only", nargs="+", help="run only these cells")
-    parser.add_argument("--root", type=Path, default=ROOT, help="the workspace holding data/, runs/ and results/")
-    parser.add_argument("-p", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
-                        help="a parameter override, as run_notebook.py's -p (e.g. -p ray \"{address: auto}\")")
-    args = parser.parse_args()
-    overrides = ([["profile", args.profile]] if args.profile else []) + args.p
-    params = load_params(ROOT / "params/05_residual_rl.yaml", overrides, ROOT / "params/profile.yaml")
+    args, params = parse_run_params(parser, ROOT, "the workspace holding data/, runs/ and results/")
     cells = {name: cell for path in args.cells for name, cell in yaml.safe_load(path.read_text())["cells"].items()}
     unknown = sorted(set(args.only or []) - set(cells))
     if unknown:

@@ -23,7 +23,7 @@ import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
 from uarrl.experiments.layout import Layout  # noqa: E402
-from uarrl.experiments.params import load_params  # noqa: E402
+from uarrl.experiments.params import parse_run_params  # noqa: E402
 from uarrl.experiments.results import run_records, steps_to_target  # noqa: E402
 from uarrl.experiments.runs import cell_specs  # noqa: E402
 from uarrl.io import atomic_path  # noqa: E402
@@ -33,14 +33,8 @@ if __name__ == "__main__":
     parser.add_argument("base")
     parser.add_argument("method")
     parser.add_argument("condition", nargs="?", default="default")
-    parser.add_argument("--profile", default=None, help="default: params/profile.yaml's")
     parser.add_argument("--out", type=Path, default=None)
-    parser.add_argument("--root", type=Path, default=ROOT, help="the workspace holding results/ and runs/")
-    parser.add_argument("-p", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
-                        help="a parameter the cell was run with, as run_notebook.py's -p")
-    args = parser.parse_args()
-    overrides = ([["profile", args.profile]] if args.profile else []) + args.p
-    params = load_params(ROOT / "params/05_residual_rl.yaml", overrides, ROOT / "params/profile.yaml")
+    args, params = parse_run_params(parser, ROOT, "the workspace holding results/ and runs/")
     layout = Layout(params["profile"], args.root)
     frames = []
     for spec in cell_specs(args.base, args.method, args.condition, params["run"]):

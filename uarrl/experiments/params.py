@@ -8,6 +8,7 @@ settings here, so a notebook and a script see the same values.
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 import yaml
@@ -53,3 +54,15 @@ def load_params(path: str | Path, overrides: list[list[str]], profile_file: str 
                          f"overrides; unknown: {', '.join(map(str, unknown))}")
     params = merge(params, profiles.get(profile) or {})
     return {**merge(params, cli), "profile": profile}
+
+
+def parse_run_params(parser: argparse.ArgumentParser, code: Path, root_help: str) -> tuple[argparse.Namespace, dict]:
+    """A run script's arguments and notebook 05's parameters: adds ``--profile``, ``--root`` and ``-p`` to
+    ``parser``, parses the command line and loads ``code``'s params/05_residual_rl.yaml with those overrides."""
+    parser.add_argument("--profile", default=None, help="default: params/profile.yaml's")
+    parser.add_argument("--root", type=Path, default=code, help=root_help)
+    parser.add_argument("-p", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
+                        help="a parameter override, as run_notebook.py's -p (e.g. -p run \"{seeds: [0, 1]}\")")
+    args = parser.parse_args()
+    overrides = ([["profile", args.profile]] if args.profile else []) + args.p
+    return args, load_params(code / "params/05_residual_rl.yaml", overrides, code / "params/profile.yaml")
