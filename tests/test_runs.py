@@ -472,3 +472,25 @@ print("\\n".join(m.__file__ for name, m in sys.modules.items() if name.split("."
     assert len(loaded) > 20 and loaded <= hashed, sorted(loaded - hashed)
     assert {"envs/manipulation.py", "policies/gmm_rnn.py", "methods.py", "utils.py"} <= {
         p.split("uarrl/", 1)[1] for p in hashed}
+
+
+def test_a_critic_fit_on_fixed_data_learns_which_episode_succeeded(monkeypatch):
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("critic_fit", ROOT / "studies" / "critic_fit.py")
+    module = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, "critic_fit", module)
+    spec.loader.exec_module(module)
+    # two 5-step episodes, told apart by the sign of obs[0]: a success (reward 1 at its end) and a time-out
+    obs = np.array([[sign, t / 5, 0.0] for sign in (1.0, -1.0) for t in range(6)], np.float32)
+    rows = [i for i in range(12) if i % 6 < 5]
+    data = {"obs": obs[rows], "next_obs": obs[[i + 1 for i in rows]], "a_c": np.zeros((10, 2), np.float32),
+            "a_b": np.zeros((10, 2), np.float32), "next_a_b": np.zeros((10, 2), np.float32),
+            "reward": np.zeros(10, np.float32), "terminated": np.zeros(10, np.float32), "last": np.zeros(10, np.float32)}
+    data["reward"][4] = data["terminated"][4] = data["last"][4] = data["last"][9] = 1.0
+    authors = module._stored(data, module._config("authors-ends", 0.1))
+    np.testing.assert_array_equal(authors.data["terminated"][[4, 9]], [0.0, 1.0])  # time-out terminal, success not
+    fitted = module.fit(("lr3e-4", data, 0.1, 1000, 500, 0))
+    assert [row["updates"] for row in fitted] == [0, 500, 1000]
+    assert fitted[0]["G_success"] == pytest.approx(np.mean(0.99 ** np.arange(4, -1, -1)))
+    assert fitted[-1]["abs_error_success"] < 0.5 * fitted[0]["abs_error_success"]
+    assert fitted[-1]["auc_success"] == 1.0 and fitted[-1]["Q_success"] > fitted[-1]["Q_timeout"]

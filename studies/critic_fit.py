@@ -1,0 +1,167 @@
+"""Can the residual learner's critic learn what its base policy's actions are worth? Policy evaluation on fixed data.
+
+    python studies/critic_fit.py [--base lift-gmm] [--episodes 100] [--noise 0.1] [--updates 40000] \
+        [--every 5000] [--settings default nstep3 ...] [--workers 2] [--root .]
+
+Every learner study's critic scored successes far below their return (docs/studies.md: Q 0.09-0.15 for
+returns of 0.57 after 6e4 updates, demonstrations in half of each batch). This separates the critic from
+the actor: ``--episodes`` episodes of the base policy with a fixed residual noise (a_r ~ tanh N(0, noise),
+the learners' fixed exploration; 0: the base alone) go into a replay buffer once, then each setting's
+critic trains on that buffer alone (:meth:`uarrl.agent.ResidualSAC.update` with the actor never updated: its
+a'_r in the target is the collecting policy's, so the critic should converge to the data's own returns).
+Every ``--every`` updates it logs Q(s, a_c) against the discounted return G on successful and timed-out
+transitions, the rank correlation of Q with G, and how well Q tells a transition of a successful episode
+from one of a timed-out episode (AUC; 0.5 is chance).
+
+Writes ``results/paper/studies/critic_fit/<base>_noise<noise>.csv`` (one row per setting and evaluation)
+and its settings as ``.json`` beside it; the collected data is cached under ``runs/paper/studies/critic_fit/``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import torch
+from scipy.stats import mannwhitneyu, spearmanr
+
+from uarrl.agent import ResidualSAC, SACConfig
+from uarrl.buffer import ReplayBuffer, returns_to_go
+from uarrl.envs import HORIZONS, make
+from uarrl.episodes import episode_seed, executed_action, start_episode
+from uarrl.experiments.layout import Layout
+from uarrl.io import atomic_path
+from uarrl.networks import q_values
+from uarrl.policies import load_policy
+from uarrl.utils import map_jobs, progress_bar, seed_everything, torch_threads
+
+# SACConfig overrides per setting; each keeps the collecting policy's fixed noise (added in _config)
+SETTINGS = {
+    "default": {},  # 2 critics, their minimum, 1-step, Polyak 0.005, lr 1e-4
+    "nstep3": {"n_step": 3},
+    "lr3e-4": {"critic_lr": 3e-4},
+    "polyak0.02": {"polyak": 0.02},
+    "one-critic": {"num_critics": 1},
+    "no-layernorm": {"layer_norm": False},
+    "redq10-2": {"num_critics": 10, "critic_subset": 2},
+    "target-clip": {"target_clip": (0.0, 1.0)},
+    "authors-ends": {"timeout_terminal": True, "success_terminal": False},
+}
+
+
+def _config(setting: str, noise: float) -> SACConfig:
+    log_std = math.log(max(noise, 1e-6))  # a noise of 0: a'_r within 1e-6 of 0
+    return SACConfig(**SETTINGS[setting], backup_entropy=False, init_log_std=log_std,
+                     log_std_bounds=(log_std, log_std), device="cpu")
+
+
+def collect(task: str, base_path: Path, episodes: int, noise: float, seed: int = 0) -> dict[str, np.ndarray]:
+    """``episodes`` episodes of the base policy with the fixed residual noise, as replay rows (collection order)."""
+    seed_everything(seed)
+    env, base = make(task), load_policy(base_path)
+    agent = ResidualSAC(base.obs_dim, base.act_dim, _config("default", noise))  # a_r's mean is 0
+    buffer = ReplayBuffer(base.obs_dim, base.act_dim, episodes * HORIZONS[task], seed=seed)
+    for episode in progress_bar(iterable=range(episodes), desc=f"collect (noise {noise})", mininterval=5.0):
+        s, a_b = start_episode(env, base, None, episode_seed(seed, 0, episode))
+        done = False
+        while not done:
+            a_c, _ = executed_action(agent if noise > 0 else None, None, s, a_b, 0)
+            s_next, r, terminated, truncated, _ = env.step(a_c)
+            a_b_next = base.act(s_next[None])[0]
+            buffer.add(s, a_c, a_b, r, s_next, a_b_next, terminated, last=terminated or truncated)
+            done = terminated or truncated
+            s, a_b = s_next, a_b_next
+    env.close()
+    return {k: v[: len(buffer)].copy() for k, v in buffer.data.items()}
+
+
+def _stored(data: dict[str, np.ndarray], cfg: SACConfig) -> ReplayBuffer:
+    """The collected rows as a buffer with this setting's episode ends."""
+    buffer = ReplayBuffer(data["obs"].shape[1], data["a_c"].shape[1], len(data["obs"]))
+    success = data["terminated"] > 0
+    timeout = (data["last"] > 0) & ~success
+    terminal = (success & cfg.success_terminal) | (timeout & cfg.timeout_terminal)
+    for key in buffer.data:
+        buffer.data[key][:] = terminal if key == "terminated" else data[key]
+    buffer.size, buffer.ptr = len(data["obs"]), 0
+    return buffer
+
+
+def _measure(agent: ResidualSAC, data: dict[str, np.ndarray], G: np.ndarray, succeeded: np.ndarray) -> dict:
+    with torch.no_grad():
+        q = q_values(agent.critics, torch.as_tensor(data["obs"]), torch.as_tensor(data["a_c"])).min(dim=0).values.numpy()
+    auc = mannwhitneyu(q[succeeded], q[~succeeded]).statistic / (succeeded.sum() * (~succeeded).sum())
+    return {"Q_success": float(q[succeeded].mean()), "G_success": float(G[succeeded].mean()),
+            "Q_timeout": float(q[~succeeded].mean()), "abs_error_success": float(np.abs(q - G)[succeeded].mean()),
+            "spearman_Q_G": float(spearmanr(q, G).statistic), "auc_success": float(auc)}
+
+
+def fit(job: tuple[str, dict, float, int, int, int]) -> list[dict]:
+    """Train one setting's critic on the collected data; one row per evaluation."""
+    setting, data, noise, updates, every, seed = job
+    cfg = _config(setting, noise)
+    with torch_threads(1):
+        seed_everything(seed)
+        agent = ResidualSAC(data["obs"].shape[1], data["a_c"].shape[1], cfg)
+        buffer = _stored(data, cfg)
+        buffer.rng = np.random.default_rng(seed)
+        G, succeeded = returns_to_go(data, cfg.gamma)  # the true returns, whatever the setting's ends
+        rows = []
+        for u in range(updates + 1):
+            if u % every == 0:
+                rows.append({"setting": setting, "updates": u, **_measure(agent, data, G, succeeded)})
+            if u < updates:
+                agent.update(buffer.sample(cfg.batch_size, "cpu", cfg.n_step, cfg.gamma), update_actor=False)
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--base", default="lift-gmm")
+    parser.add_argument("--episodes", type=int, default=100)
+    parser.add_argument("--noise", type=float, default=0.1)
+    parser.add_argument("--updates", type=int, default=40_000)
+    parser.add_argument("--every", type=int, default=5_000)
+    parser.add_argument("--settings", nargs="+", default=list(SETTINGS), choices=list(SETTINGS))
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--root", type=Path, default=Path(__file__).resolve().parent.parent)
+    args = parser.parse_args()
+    layout = Layout("paper", args.root, study="critic_fit")
+    name = f"{args.base}_noise{args.noise:g}"
+    cache = layout.checkpoints / f"{name}_ep{args.episodes}_s{args.seed}.npz"
+    if cache.exists():
+        with np.load(cache) as f:
+            data = dict(f)
+    else:
+        data = collect(args.base.split("-")[0], layout.base_policies / f"{args.base}.pt", args.episodes, args.noise,
+                       args.seed)
+        cache.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_path(cache) as tmp, open(tmp, "wb") as f:
+            np.savez(f, **data)
+    G, succeeded = returns_to_go(data, 0.99)
+    print(f"{len(data['obs'])} transitions, {int((data['terminated'] > 0).sum())} successes of "
+          f"{int((data['last'] > 0).sum())} episodes; mean return on successful transitions {G[succeeded].mean():.3f}")
+    jobs = [(s, data, args.noise, args.updates, args.every, args.seed) for s in args.settings]
+    rows = [row for part in map_jobs(fit, jobs, args.workers, desc="settings") for row in part]
+    frame = pd.DataFrame(rows)
+    out = layout.results / "studies" / "critic_fit" / f"{name}.csv"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(out) as tmp:
+        frame.to_csv(tmp, index=False, float_format="%.4g")
+    settings = {"base": args.base, "episodes": args.episodes, "noise": args.noise, "updates": args.updates,
+                "every": args.every, "seed": args.seed, "transitions": len(data["obs"]),
+                "successes": int((data["terminated"] > 0).sum()),
+                "settings": {s: {k: v for k, v in vars(_config(s, args.noise)).items() if k != "device"}
+                             for s in args.settings}}
+    with atomic_path(out.with_suffix(".json")) as tmp:
+        Path(tmp).write_text(json.dumps(settings, indent=2, default=list) + "\n")
+    print(frame.round(3).to_string(index=False))
+
+
+if __name__ == "__main__":  # the settings train in spawned worker processes
+    main()
