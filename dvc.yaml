@@ -313,6 +313,17 @@ stages:
       - figures/paper/studies/sensitivity_lift-gmm.pdf:
           cache: false
 
+  critic_fit_figure:  # the critic alone on fixed data of its base (studies/critic_fit.py), from its CSV
+    cmd: python studies/critic_fit.py --plot-only
+    deps:
+      - studies/critic_fit.py
+      - results/paper/studies/critic_fit/lift-gmm_noise0.1.csv
+    outs:
+      - figures/paper/studies/critic_fit_lift-gmm_noise0.1.png:
+          cache: false
+      - figures/paper/studies/critic_fit_lift-gmm_noise0.1.pdf:
+          cache: false
+
   study_summaries:  # a learner study's table and figure, redrawn from its records in git (studies/run_study.py)
     foreach: [h1-noise, h4-recipe, h5-additions, h6-ours, h7-full-recipe, h8-demos]  # the grids whose records are in git (and study_table's deps below)
     do:

@@ -1,7 +1,7 @@
 """Can the residual learner's critic learn what its base policy's actions are worth? Policy evaluation on fixed data.
 
     python studies/critic_fit.py [--base lift-gmm] [--episodes 100] [--noise 0.1] [--updates 40000] \
-        [--every 5000] [--settings default nstep3 ...] [--workers 2] [--root .]
+        [--every 5000] [--settings default nstep3 ...] [--workers 2] [--root .] [--plot-only]
 
 Every learner study's critic scored successes far below their return (docs/studies.md: Q 0.09-0.15 for
 returns of 0.57 after 6e4 updates, demonstrations in half of each batch). This separates the critic from
@@ -14,7 +14,7 @@ transitions, the rank correlation of Q with G, and how well Q tells a transition
 from one of a timed-out episode (AUC; 0.5 is chance).
 
 Writes ``results/paper/studies/critic_fit/<base>_noise<noise>.csv`` (one row per setting and evaluation)
-and its settings as ``.json`` beside it; the collected data is cached under ``runs/paper/studies/critic_fit/``.
+and its settings as ``.json`` beside it (a rerun of some settings on the same data replaces their rows); the collected data is cached under ``runs/paper/studies/critic_fit/``.
 """
 
 from __future__ import annotations
@@ -24,20 +24,25 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
-import pandas as pd
-import torch
-from scipy.stats import mannwhitneyu, spearmanr
+import matplotlib
 
-from uarrl.agent import ResidualSAC, SACConfig
-from uarrl.buffer import ReplayBuffer, returns_to_go
-from uarrl.envs import HORIZONS, make
-from uarrl.episodes import episode_seed, executed_action, start_episode
-from uarrl.experiments.layout import Layout
-from uarrl.io import atomic_path
-from uarrl.networks import q_values
-from uarrl.policies import load_policy
-from uarrl.utils import map_jobs, progress_bar, seed_everything, torch_threads
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import torch  # noqa: E402
+from scipy.stats import mannwhitneyu, spearmanr  # noqa: E402
+
+from uarrl.agent import ResidualSAC, SACConfig  # noqa: E402
+from uarrl.buffer import ReplayBuffer, returns_to_go  # noqa: E402
+from uarrl.envs import HORIZONS, make  # noqa: E402
+from uarrl.episodes import episode_seed, executed_action, start_episode  # noqa: E402
+from uarrl.experiments.layout import Layout  # noqa: E402
+from uarrl.io import atomic_path  # noqa: E402
+from uarrl.networks import q_values  # noqa: E402
+from uarrl.plotting import save_figure  # noqa: E402
+from uarrl.policies import load_policy  # noqa: E402
+from uarrl.utils import map_jobs, progress_bar, seed_everything, torch_threads  # noqa: E402
 
 # SACConfig overrides per setting; each keeps the collecting policy's fixed noise (added in _config)
 SETTINGS = {
@@ -50,6 +55,8 @@ SETTINGS = {
     "redq10-2": {"num_critics": 10, "critic_subset": 2},
     "target-clip": {"target_clip": (0.0, 1.0)},
     "authors-ends": {"timeout_terminal": True, "success_terminal": False},
+    "one-critic-nstep3": {"num_critics": 1, "n_step": 3},
+    "nstep3-target-clip": {"n_step": 3, "target_clip": (0.0, 1.0)},
 }
 
 
@@ -119,6 +126,27 @@ def fit(job: tuple[str, dict, float, int, int, int]) -> list[dict]:
     return rows
 
 
+def draw(frame: pd.DataFrame, name: str, root: Path) -> None:
+    """Q on successful (solid) and timed-out (dashed) transitions against updates, the return on the
+    successes as a black line; beside it the AUC of Q telling the two apart."""
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 3.8))
+    colors = dict(zip(frame["setting"].unique(), plt.rcParams["axes.prop_cycle"].by_key()["color"] * 3))
+    for setting, part in frame.groupby("setting", sort=False):
+        left.plot(part["updates"], part["Q_success"], color=colors[setting], label=setting)
+        left.plot(part["updates"], part["Q_timeout"], color=colors[setting], ls="--", lw=1)
+        right.plot(part["updates"], part["auc_success"], color=colors[setting], label=setting)
+    left.axhline(frame["G_success"].iloc[0], color="black", lw=1.5, label="return on successes")
+    left.axhline(0.0, color="grey", lw=0.8, ls=":")
+    left.set(xlabel="critic updates", ylabel="Q(s, a_c): successes (solid), time-outs (dashed)")
+    right.axhline(0.5, color="grey", lw=0.8, ls=":")
+    right.set(xlabel="critic updates", ylabel="AUC of Q: success vs time-out episodes", ylim=(0.45, 1.0))
+    left.legend(fontsize=7, ncol=2)
+    fig.suptitle(f"{name}: the critic alone on fixed data of its base policy (policy evaluation)", fontsize=10)
+    fig.tight_layout()
+    save_figure(fig, root / "figures/paper/studies" / f"critic_fit_{name}")
+    plt.close(fig)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--base", default="lift-gmm")
@@ -130,9 +158,14 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--root", type=Path, default=Path(__file__).resolve().parent.parent)
+    parser.add_argument("--plot-only", action="store_true", help="redraw the figure from the committed CSV")
     args = parser.parse_args()
     layout = Layout("paper", args.root, study="critic_fit")
     name = f"{args.base}_noise{args.noise:g}"
+    out = layout.results / "studies" / "critic_fit" / f"{name}.csv"
+    if args.plot_only:
+        draw(pd.read_csv(out), name, args.root)
+        return
     cache = layout.checkpoints / f"{name}_ep{args.episodes}_s{args.seed}.npz"
     if cache.exists():
         with np.load(cache) as f:
@@ -148,18 +181,24 @@ def main() -> None:
           f"{int((data['last'] > 0).sum())} episodes; mean return on successful transitions {G[succeeded].mean():.3f}")
     jobs = [(s, data, args.noise, args.updates, args.every, args.seed) for s in args.settings]
     rows = [row for part in map_jobs(fit, jobs, args.workers, desc="settings") for row in part]
-    frame = pd.DataFrame(rows)
-    out = layout.results / "studies" / "critic_fit" / f"{name}.csv"
+    run = {"base": args.base, "episodes": args.episodes, "noise": args.noise, "seed": args.seed,
+           "transitions": len(data["obs"]), "successes": int((data["terminated"] > 0).sum())}
+    frame, settings = pd.DataFrame(rows), {}
+    if out.exists():  # a rerun replaces its settings' rows and keeps the others, if they fit the same data
+        settings = json.loads(out.with_suffix(".json").read_text())
+        if {k: settings.get(k) for k in run} != run:
+            raise SystemExit(f"{out} holds fits on other data ({ {k: settings.get(k) for k in run} }); move it away")
+        kept = pd.read_csv(out)
+        frame = pd.concat([kept[~kept["setting"].isin(args.settings)], frame], ignore_index=True)
+    settings = {**run, "settings": {**settings.get("settings", {}), **{
+        s: {"updates": args.updates, "every": args.every,
+            "sac": {k: v for k, v in vars(_config(s, args.noise)).items() if k != "device"}} for s in args.settings}}}
     out.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(out) as tmp:
         frame.to_csv(tmp, index=False, float_format="%.4g")
-    settings = {"base": args.base, "episodes": args.episodes, "noise": args.noise, "updates": args.updates,
-                "every": args.every, "seed": args.seed, "transitions": len(data["obs"]),
-                "successes": int((data["terminated"] > 0).sum()),
-                "settings": {s: {k: v for k, v in vars(_config(s, args.noise)).items() if k != "device"}
-                             for s in args.settings}}
     with atomic_path(out.with_suffix(".json")) as tmp:
         Path(tmp).write_text(json.dumps(settings, indent=2, default=list) + "\n")
+    draw(frame, name, args.root)
     print(frame.round(3).to_string(index=False))
 
 
