@@ -34,7 +34,7 @@ import torch  # noqa: E402
 from scipy.stats import mannwhitneyu, spearmanr  # noqa: E402
 
 from uarrl.agent import ResidualSAC, SACConfig  # noqa: E402
-from uarrl.buffer import ReplayBuffer, returns_to_go  # noqa: E402
+from uarrl.buffer import ReplayBuffer, returns_to_go, terminal_flag  # noqa: E402
 from uarrl.envs import HORIZONS, make  # noqa: E402
 from uarrl.episodes import episode_seed, executed_action, start_episode  # noqa: E402
 from uarrl.experiments.layout import Layout  # noqa: E402
@@ -90,8 +90,7 @@ def _stored(data: dict[str, np.ndarray], cfg: SACConfig) -> ReplayBuffer:
     """The collected rows as a buffer with this setting's episode ends."""
     buffer = ReplayBuffer(data["obs"].shape[1], data["a_c"].shape[1], len(data["obs"]))
     success = data["terminated"] > 0
-    timeout = (data["last"] > 0) & ~success
-    terminal = (success & cfg.success_terminal) | (timeout & cfg.timeout_terminal)
+    terminal = terminal_flag(success, (data["last"] > 0) & ~success, cfg)
     for key in buffer.data:
         buffer.data[key][:] = terminal if key == "terminated" else data[key]
     buffer.size, buffer.ptr = len(data["obs"]), 0

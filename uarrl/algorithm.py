@@ -35,7 +35,7 @@ import time
 from dataclasses import dataclass, field
 
 from uarrl.agent import ResidualSAC, SACConfig
-from uarrl.buffer import ReplayBuffer, demonstration_buffer, sample_mixed
+from uarrl.buffer import ReplayBuffer, demonstration_buffer, sample_mixed, terminal_flag
 from uarrl.checkpoints import TrainStats, checkpoint_lock, save_run, start_or_resume
 from uarrl.episodes import episode_seed, evaluate, executed_action, start_episode
 from uarrl.gating import UncertaintyGate
@@ -150,10 +150,8 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
             a_c, learner_acted = executed_action(agent, switch, s, a_b, step, burn_in=burn_in)
             s_next, r, terminated, truncated, info = env.step(a_c)
             a_b_next = base.act(s_next[None])[0]  # a'_b ~ pi_b(s_t+1), executed next if not done
-            # Success terminates (no bootstrap); a time-out only truncates, so its transition is not
-            # terminal, unless the authors' episode ends (time-outs terminal, successes not) are asked for.
-            terminal = (terminated and hp.success_terminal) or (truncated and hp.timeout_terminal)
-            buffer.add(s, a_c, a_b, r, s_next, a_b_next, terminal, last=terminated or truncated)
+            buffer.add(s, a_c, a_b, r, s_next, a_b_next, terminal_flag(terminated, truncated, hp),
+                       last=terminated or truncated)
             step += 1
             stats.steps += 1
             stats.base_steps += int(not learner_acted)

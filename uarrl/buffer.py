@@ -106,6 +106,13 @@ def sample_mixed(online: ReplayBuffer, demos: ReplayBuffer | None, batch_size: i
     return {key: torch.cat([part[key] for part in parts]) for key in parts[0]}
 
 
+def terminal_flag(terminated, truncated, cfg):
+    """The ``terminated`` flag a transition is stored with (bools or boolean arrays). Success
+    terminates (no bootstrap); a time-out only truncates, so it is not terminal, unless ``cfg``
+    (SACConfig's fields) asks for the authors' episode ends: time-outs terminal, successes not."""
+    return (terminated & cfg.success_terminal) | (truncated & cfg.timeout_terminal)
+
+
 def demonstration_buffer(demos: dict[str, np.ndarray], base, success_terminal: bool = True,
                          seed: int = 0) -> ReplayBuffer:
     """The demonstrations as replay transitions ``(s, a_c, a_b, r, s', a'_b, terminated)``: a_c is the
