@@ -39,7 +39,6 @@ from uarrl.envs import HORIZONS, make  # noqa: E402
 from uarrl.episodes import episode_seed, executed_action, start_episode  # noqa: E402
 from uarrl.experiments.layout import Layout  # noqa: E402
 from uarrl.io import atomic_path  # noqa: E402
-from uarrl.networks import q_values  # noqa: E402
 from uarrl.plotting import save_figure  # noqa: E402
 from uarrl.policies import load_policy  # noqa: E402
 from uarrl.utils import map_jobs, progress_bar, seed_everything, torch_threads  # noqa: E402
@@ -57,6 +56,12 @@ SETTINGS = {
     "authors-ends": {"timeout_terminal": True, "success_terminal": False},
     "one-critic-nstep3": {"num_critics": 1, "n_step": 3},
     "nstep3-target-clip": {"n_step": 3, "target_clip": (0.0, 1.0)},
+    "mean-target": {"target_q": "mean"},
+    "mean-target-nstep3": {"target_q": "mean", "n_step": 3},
+    "zero-init": {"zero_init_critic": True},
+    "mean-target-zero-init": {"target_q": "mean", "zero_init_critic": True},
+    "one-critic-zero-init": {"num_critics": 1, "zero_init_critic": True},
+    "mean-target-zero-init-nstep3": {"target_q": "mean", "zero_init_critic": True, "n_step": 3},
 }
 
 
@@ -98,8 +103,7 @@ def _stored(data: dict[str, np.ndarray], cfg: SACConfig) -> ReplayBuffer:
 
 
 def _measure(agent: ResidualSAC, data: dict[str, np.ndarray], G: np.ndarray, succeeded: np.ndarray) -> dict:
-    with torch.no_grad():
-        q = q_values(agent.critics, torch.as_tensor(data["obs"]), torch.as_tensor(data["a_c"])).min(dim=0).values.numpy()
+    q = agent.value(torch.as_tensor(data["obs"]), torch.as_tensor(data["a_c"])).numpy()
     auc = mannwhitneyu(q[succeeded], q[~succeeded]).statistic / (succeeded.sum() * (~succeeded).sum())
     return {"Q_success": float(q[succeeded].mean()), "G_success": float(G[succeeded].mean()),
             "Q_timeout": float(q[~succeeded].mean()), "abs_error_success": float(np.abs(q - G)[succeeded].mean()),

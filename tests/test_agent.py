@@ -123,6 +123,31 @@ def test_critic_subset_takes_the_min_over_a_random_subset_and_the_actor_the_mean
         SACConfig(num_critics=2, critic_subset=3)
 
 
+def test_a_mean_target_averages_the_target_critics_and_the_value_reads_them_alike():
+    batch = {**make_batch(), "reward": torch.zeros(B), "terminated": torch.zeros(B)}
+    targets = {}
+    for target_q in ("min", "mean"):
+        agent = make_agent(backup_entropy=False, gamma=1.0, target_q=target_q)
+        constant_critics(agent.target_critics, [1.0, 3.0])
+        constant_critics(agent.critics, [10.0, 10.0])
+        with torch.no_grad():  # both critics output 10, so loss = 2 (10 - y)^2
+            targets[target_q] = round(10 - (agent.critic_loss(batch).item() / 2) ** 0.5, 4)
+        constant_critics(agent.critics, [1.0, 3.0])
+        assert agent.value(batch["obs"], batch["a_c"]).tolist() == [targets[target_q]] * B
+    assert targets == {"min": 1.0, "mean": 2.0}
+    with pytest.raises(ValueError, match="target_q"):
+        SACConfig(target_q="max")
+
+
+def test_zero_initialised_critics_start_at_zero_and_still_learn():
+    agent = make_agent(zero_init_critic=True)
+    batch = {**make_batch(), "reward": torch.ones(B), "terminated": torch.ones(B)}
+    assert agent.value(batch["obs"], batch["a_c"]).abs().max() == 0
+    for _ in range(200):  # lr 1e-4: about 0.29 after 200 steps
+        agent.update(batch, update_actor=False)
+    assert agent.value(batch["obs"], batch["a_c"]).min() > 0.2  # towards the reward of 1
+
+
 def test_residual_mean_starts_at_zero():
     agent = make_agent()
     a_r = agent.residual(np.random.default_rng(0).normal(size=(5, OBS)), deterministic=True)

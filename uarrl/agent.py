@@ -59,6 +59,13 @@ class SACConfig:
     layer_norm: bool = True
     num_critics: int = 2
     critic_subset: int | None = None  # target: min over a random subset of this many (None: all)
+    # Eq. 9's reduction over the target critics: "min" (SAC's clipped double Q, the paper and the authors)
+    # or "mean" (an addition: the minimum biases a bootstrapped value down by about its spread per step,
+    # compounded over 1 / (1 - gamma) steps; on fixed data it sank below every return, docs/studies.md)
+    target_q: str = "min"
+    # an addition: start each critic's output layer at zero, so Q starts at 0 (a sparse reward's
+    # value before any success) instead of the default initialisation's offset of a few tenths
+    zero_init_critic: bool = False
     critic_input: str = "combined"
     residual_scale: float = 1.0  # Policy Decorator's bound alpha on the residual (ours: 1)
     backup_entropy: bool = True  # keep the -alpha log pi term of Eq. 9 (the authors drop it)
@@ -102,6 +109,8 @@ class SACConfig:
             raise ValueError(f"unknown activation {self.activation!r}; choose one of {tuple(ACTIVATIONS)}")
         if self.actor_q not in (None, "min", "mean"):
             raise ValueError(f"SACConfig.actor_q must be None, 'min' or 'mean', got {self.actor_q!r}")
+        if self.target_q not in ("min", "mean"):
+            raise ValueError(f"SACConfig.target_q must be 'min' or 'mean', got {self.target_q!r}")
         check_loop_settings(self)
         for name in ("actor_lr", "critic_lr", "temperature_lr", "init_temperature"):
             check_number(self, name, "(0, inf)")
@@ -120,6 +129,11 @@ class SACConfig:
             raise ValueError(f"SACConfig.log_std_bounds must be (low, high) with low <= high, got {self.log_std_bounds}")
         if self.init_log_std is not None and not low <= self.init_log_std <= high:
             raise ValueError(f"SACConfig.init_log_std {self.init_log_std} lies outside log_std_bounds {self.log_std_bounds}")
+
+
+def reduce_critics(q: torch.Tensor, how: str) -> torch.Tensor:
+    """``(num_critics, B)`` values to one per row: their minimum or their mean."""
+    return q.min(dim=0).values if how == "min" else q.mean(dim=0)
 
 
 class ResidualActor(nn.Module):
@@ -163,6 +177,10 @@ class ResidualSAC:
             mlp(obs_dim + act_dim, cfg.hidden_sizes, cfg.layer_norm, out_dim=1, activation=cfg.activation)
             for _ in range(cfg.num_critics)
         ).to(self.device)
+        if cfg.zero_init_critic:
+            for q in self.critics:
+                nn.init.zeros_(q[-1].weight)
+                nn.init.zeros_(q[-1].bias)
         self.target_critics = copy.deepcopy(self.critics).requires_grad_(False)
         self.log_alpha = torch.tensor(math.log(cfg.init_temperature), device=self.device, requires_grad=True)
         self.target_entropy = -act_dim / 2 if cfg.target_entropy is None else cfg.target_entropy
@@ -208,15 +226,19 @@ class ResidualSAC:
             return self.target_critics
         return [self.target_critics[i] for i in torch.randperm(self.cfg.num_critics)[:k].tolist()]
 
+    @torch.no_grad()
+    def value(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """The critics' estimate of Q(s, action), reduced over the critics as Eq. 9's target is."""
+        return reduce_critics(q_values(self.critics, obs, action), self.cfg.target_q)
+
     def critic_loss(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
         with torch.no_grad():
             a_r_next, log_prob_next = self.actor(batch["next_obs"])  # a'_r ~ pi_r(. | s')
-            q_next = q_values(
-                self.target_subset(), batch["next_obs"], self.critic_action(a_r_next, batch["next_a_b"])
-            ).min(dim=0).values
+            q_next = reduce_critics(q_values(self.target_subset(), batch["next_obs"],
+                                             self.critic_action(a_r_next, batch["next_a_b"])), self.cfg.target_q)
             if self.cfg.backup_entropy:
                 q_next = q_next - self.alpha * log_prob_next
-            # Eq. 9: y = r + gamma (1 - d) [min_i Q'_i(s', a'_r + a'_b) - alpha log pi_r(a'_r | s')]
+            # Eq. 9: y = r + gamma (1 - d) [min_i Q'_i(s', a'_r + a'_b) - alpha log pi_r(a'_r | s')] (or mean_i)
             # (n-step: r summed over n rows, s' the n-th row's next state, gamma^n)
             discount = self.cfg.gamma if "n" not in batch else self.cfg.gamma ** batch["n"]
             y = batch["reward"] + discount * (1.0 - batch["terminated"]) * q_next
@@ -234,8 +256,7 @@ class ResidualSAC:
         a_r, log_prob = self.actor(batch["obs"])  # a_r ~ pi_r(. | s)
         q = q_values(self.critics, batch["obs"], self.critic_action(a_r, batch["a_b"]))
         # SAC: the min of its critics; an ensemble with a target subset (REDQ): the mean of all
-        reduce = self.cfg.actor_q or ("min" if self.cfg.critic_subset is None else "mean")
-        q = q.min(dim=0).values if reduce == "min" else q.mean(dim=0)
+        q = reduce_critics(q, self.cfg.actor_q or ("min" if self.cfg.critic_subset is None else "mean"))
         # Eq. 11 (as a loss to minimise): alpha log pi_r(a_r | s) - Q(s, a_r + a_b)
         loss = (self.alpha.detach() * log_prob - q).mean()
         if self.cfg.residual_l2:

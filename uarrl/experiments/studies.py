@@ -22,7 +22,7 @@ import pandas as pd
 import torch
 import yaml
 
-from uarrl.agent import ResidualSAC, SACConfig, q_values
+from uarrl.agent import ResidualSAC, SACConfig
 from uarrl.buffer import returns_to_go
 from uarrl.experiments.results import read_run
 from uarrl.experiments.runs import RunSpec, cell_specs
@@ -94,10 +94,9 @@ def critic_vs_return(checkpoint: str | Path, window: int = 10_000) -> pd.DataFra
     learner = np.abs(data["a_c"] - data["a_b"]).max(axis=-1) > 0
     obs, a_b = torch.as_tensor(data["obs"]), torch.as_tensor(data["a_b"])
     a_r = torch.as_tensor(agent.residual(data["obs"], deterministic=True))
-    with torch.no_grad():
-        q, q_base, q_mean = (q_values(agent.critics, obs, action).min(dim=0).values.numpy() for action in
-                             (torch.as_tensor(data["a_c"]), agent.critic_action(torch.zeros_like(a_r), a_b),
-                              agent.critic_action(a_r, a_b)))
+    q, q_base, q_mean = (agent.value(obs, action).numpy() for action in
+                         (torch.as_tensor(data["a_c"]), agent.critic_action(torch.zeros_like(a_r), a_b),
+                          agent.critic_action(a_r, a_b)))
     a_r = a_r.abs().mean(dim=-1).numpy()
 
     def mean(values, where):
