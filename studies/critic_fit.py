@@ -107,7 +107,8 @@ def _measure(agent: ResidualSAC, data: dict[str, np.ndarray], G: np.ndarray, suc
     auc = mannwhitneyu(q[succeeded], q[~succeeded]).statistic / (succeeded.sum() * (~succeeded).sum())
     return {"Q_success": float(q[succeeded].mean()), "G_success": float(G[succeeded].mean()),
             "Q_timeout": float(q[~succeeded].mean()), "abs_error_success": float(np.abs(q - G)[succeeded].mean()),
-            "spearman_Q_G": float(spearmanr(q, G).statistic), "auc_success": float(auc)}
+            "spearman_Q_G": float(spearmanr(q, G).statistic) if np.ptp(q) > 0 else np.nan,  # a zero-init critic
+            "auc_success": float(auc)}
 
 
 def fit(job: tuple[str, dict, float, int, int, int]) -> list[dict]:
