@@ -163,3 +163,20 @@ h9-recipe-anchored:
                                        critic_burn_in: 10000, backup_entropy: false, batch_size: 64,
                                        init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585],
                                        target_clip: [0.0, 1.0]}}
+h10-mean-target:
+  about: >-
+    The critic alone (studies/critic_fit.py) sank below every return with the minimum of two critics in its
+    target and lost its ranking, on fixed data with no actor; with their mean (or one critic) it levelled off
+    near the data's values and kept its ranking. Ours with that target (target_q mean, an addition), 3-step
+    returns (IBRL, RLPD), the noise fixed at 0.1 and no entropy term (the least-drifting learner of the
+    screens), at the default update rate, no demonstrations in the buffer (the paper's).
+  base: lift-gmm
+  methods: [ours-distance]
+  seeds: [0, 1]
+  total_steps: 60000
+  eval_every: 5000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    mean-nstep3-std0.1-fixed-noent: {sac: {target_q: mean, n_step: 3, backup_entropy: false,
+                                           init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
