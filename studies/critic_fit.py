@@ -62,6 +62,9 @@ SETTINGS = {
     "mean-target-zero-init": {"target_q": "mean", "zero_init_critic": True},
     "one-critic-zero-init": {"num_critics": 1, "zero_init_critic": True},
     "mean-target-zero-init-nstep3": {"target_q": "mean", "zero_init_critic": True, "n_step": 3},
+    # no bootstrap at all: n-step returns to each episode's end, time-outs terminal, so the target is the
+    # realized return G (a lower bound on time-outs): what this network can fit of E[G | s, a_c] on this data
+    "monte-carlo": {"num_critics": 1, "n_step": 400, "timeout_terminal": True},
 }
 
 
