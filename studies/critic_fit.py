@@ -1,7 +1,7 @@
 """Can the residual learner's critic learn what its base policy's actions are worth? Policy evaluation on fixed data.
 
     python studies/critic_fit.py [--base lift-gmm] [--episodes 100] [--noise 0.1] [--updates 40000] \
-        [--every 5000] [--settings default nstep3 ...] [--workers 2] [--root .] [--plot-only]
+        [--every 5000] [--settings default nstep3 ...] [--holdout 20] [--workers 2] [--root .] [--plot-only]
 
 Every learner study's critic scored successes far below their return (docs/studies.md: Q 0.09-0.15 for
 returns of 0.57 after 6e4 updates, demonstrations in half of each batch). This separates the critic from
@@ -11,10 +11,12 @@ critic trains on that buffer alone (:meth:`uarrl.agent.ResidualSAC.update` with 
 a'_r in the target is the collecting policy's, so the critic should converge to the data's own returns).
 Every ``--every`` updates it logs Q(s, a_c) against the discounted return G on successful and timed-out
 transitions, the rank correlation of Q with G, and how well Q tells a transition of a successful episode
-from one of a timed-out episode (AUC; 0.5 is chance).
+from one of a timed-out episode (AUC; 0.5 is chance). With ``--holdout`` it measures on episodes it did
+not train on, which tells a value that generalises from one that memorised each episode.
 
-Writes ``results/paper/studies/critic_fit/<base>_noise<noise>.csv`` (one row per setting and evaluation)
-and its settings as ``.json`` beside it (a rerun of some settings on the same data replaces their rows); the collected data is cached under ``runs/paper/studies/critic_fit/``.
+Writes ``results/paper/studies/critic_fit/<base>_noise<noise>[_holdout<k>].csv`` (one row per setting and
+evaluation) and its settings as ``.json`` beside it (a rerun of some settings on the same data replaces their
+rows); the collected data is cached under ``runs/paper/studies/critic_fit/``.
 """
 
 from __future__ import annotations
@@ -114,40 +116,54 @@ def _measure(agent: ResidualSAC, data: dict[str, np.ndarray], G: np.ndarray, suc
             "auc_success": float(auc)}
 
 
-def fit(job: tuple[str, dict, float, int, int, int]) -> list[dict]:
-    """Train one setting's critic on the collected data; one row per evaluation."""
-    setting, data, noise, updates, every, seed = job
+def fit(job: tuple[str, dict, dict, float, int, int, int]) -> list[dict]:
+    """Train one setting's critic on ``data``, measure it on ``measured`` (the same rows, or held-out
+    episodes); one row per evaluation."""
+    setting, data, measured, noise, updates, every, seed = job
     cfg = _config(setting, noise)
     with torch_threads(1):
         seed_everything(seed)
         agent = ResidualSAC(data["obs"].shape[1], data["a_c"].shape[1], cfg)
         buffer = _stored(data, cfg)
         buffer.rng = np.random.default_rng(seed)
-        G, succeeded = returns_to_go(data, cfg.gamma)  # the true returns, whatever the setting's ends
+        G, succeeded = returns_to_go(measured, cfg.gamma)  # the true returns, whatever the setting's ends
         rows = []
         for u in range(updates + 1):
             if u % every == 0:
-                rows.append({"setting": setting, "updates": u, **_measure(agent, data, G, succeeded)})
+                rows.append({"setting": setting, "updates": u, **_measure(agent, measured, G, succeeded)})
             if u < updates:
                 agent.update(buffer.sample(cfg.batch_size, "cpu", cfg.n_step, cfg.gamma), update_actor=False)
     return rows
 
 
+def _takes_a_minimum(setting: str) -> bool:
+    cfg = SACConfig(**SETTINGS[setting])
+    return cfg.num_critics > 1 and cfg.target_q == "min"
+
+
 def draw(frame: pd.DataFrame, name: str, root: Path) -> None:
     """Q on successful (solid) and timed-out (dashed) transitions against updates, the return on the
-    successes as a black line; beside it the AUC of Q telling the two apart."""
-    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 3.8))
-    colors = dict(zip(frame["setting"].unique(), plt.rcParams["axes.prop_cycle"].by_key()["color"] * 3))
-    for setting, part in frame.groupby("setting", sort=False):
-        left.plot(part["updates"], part["Q_success"], color=colors[setting], label=setting)
-        left.plot(part["updates"], part["Q_timeout"], color=colors[setting], ls="--", lw=1)
-        right.plot(part["updates"], part["auc_success"], color=colors[setting], label=setting)
-    left.axhline(frame["G_success"].iloc[0], color="black", lw=1.5, label="return on successes")
-    left.axhline(0.0, color="grey", lw=0.8, ls=":")
-    left.set(xlabel="critic updates", ylabel="Q(s, a_c): successes (solid), time-outs (dashed)")
-    right.axhline(0.5, color="grey", lw=0.8, ls=":")
-    right.set(xlabel="critic updates", ylabel="AUC of Q: success vs time-out episodes", ylim=(0.45, 1.0))
-    left.legend(fontsize=7, ncol=2)
+    successes as a black line, and below the AUC of Q telling the two apart: settings whose target takes
+    a minimum over critics on the left, one critic or their mean on the right."""
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True, sharey="row")
+    settings = list(frame["setting"].unique())
+    colors = dict(zip(settings, plt.get_cmap("tab20").colors))
+    for col, minimum in enumerate((True, False)):
+        top, bottom = axes[:, col]
+        for setting, part in frame.groupby("setting", sort=False):
+            if _takes_a_minimum(setting) != minimum:
+                continue
+            top.plot(part["updates"], part["Q_success"], color=colors[setting], label=setting)
+            top.plot(part["updates"], part["Q_timeout"], color=colors[setting], ls="--", lw=1)
+            bottom.plot(part["updates"], part["auc_success"], color=colors[setting])
+        top.axhline(frame["G_success"].iloc[0], color="black", lw=1.5, label="return on successes")
+        top.axhline(0.0, color="grey", lw=0.8, ls=":")
+        top.set_title("target: the minimum over critics" if minimum else "target: one critic or the mean", fontsize=9)
+        top.legend(fontsize=7, ncol=2)
+        bottom.axhline(0.5, color="grey", lw=0.8, ls=":")
+        bottom.set(xlabel="critic updates", ylim=(0.45, 1.0))
+    axes[0, 0].set_ylabel("Q(s, a_c): successes (solid), time-outs (dashed)")
+    axes[1, 0].set_ylabel("AUC of Q: success vs time-out episodes")
     fig.suptitle(f"{name}: the critic alone on fixed data of its base policy (policy evaluation)", fontsize=10)
     fig.tight_layout()
     save_figure(fig, root / "figures/paper/studies" / f"critic_fit_{name}")
@@ -163,17 +179,19 @@ def main() -> None:
     parser.add_argument("--every", type=int, default=5_000)
     parser.add_argument("--settings", nargs="+", default=list(SETTINGS), choices=list(SETTINGS))
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--holdout", type=int, default=0,
+                        help="train on all but the last this many episodes and measure on those (0: measure on all)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--root", type=Path, default=Path(__file__).resolve().parent.parent)
     parser.add_argument("--plot-only", action="store_true", help="redraw the figure from the committed CSV")
     args = parser.parse_args()
     layout = Layout("paper", args.root, study="critic_fit")
-    name = f"{args.base}_noise{args.noise:g}"
+    name = f"{args.base}_noise{args.noise:g}" + (f"_holdout{args.holdout}" if args.holdout else "")
     out = layout.results / "studies" / "critic_fit" / f"{name}.csv"
     if args.plot_only:
         draw(pd.read_csv(out), name, args.root)
         return
-    cache = layout.checkpoints / f"{name}_ep{args.episodes}_s{args.seed}.npz"
+    cache = layout.checkpoints / f"{args.base}_noise{args.noise:g}_ep{args.episodes}_s{args.seed}.npz"
     if cache.exists():
         with np.load(cache) as f:
             data = dict(f)
@@ -186,10 +204,18 @@ def main() -> None:
     G, succeeded = returns_to_go(data, 0.99)
     print(f"{len(data['obs'])} transitions, {int((data['terminated'] > 0).sum())} successes of "
           f"{int((data['last'] > 0).sum())} episodes; mean return on successful transitions {G[succeeded].mean():.3f}")
-    jobs = [(s, data, args.noise, args.updates, args.every, args.seed) for s in args.settings]
+    train, measured = data, data
+    if args.holdout:  # the base's episodes are i.i.d. (one seed each): the last ones are a fair test set
+        episode = np.concatenate([[0], np.cumsum(data["last"][:-1] > 0)])
+        trained = episode < episode.max() + 1 - args.holdout
+        train, measured = ({k: v[rows] for k, v in data.items()} for rows in (trained, ~trained))
+        print(f"held out: {int((measured['last'] > 0).sum())} episodes, {len(measured['obs'])} transitions, "
+              f"{int((measured['terminated'] > 0).sum())} successes")
+    jobs = [(s, train, measured, args.noise, args.updates, args.every, args.seed) for s in args.settings]
     rows = [row for part in map_jobs(fit, jobs, args.workers, desc="settings") for row in part]
     run = {"base": args.base, "episodes": args.episodes, "noise": args.noise, "seed": args.seed,
-           "transitions": len(data["obs"]), "successes": int((data["terminated"] > 0).sum())}
+           "transitions": len(data["obs"]), "successes": int((data["terminated"] > 0).sum()),
+           **({"holdout": args.holdout} if args.holdout else {})}
     frame, settings = pd.DataFrame(rows), {}
     if out.exists():  # a rerun replaces its settings' rows and keeps the others, if they fit the same data
         settings = json.loads(out.with_suffix(".json").read_text())
