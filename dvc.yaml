@@ -314,15 +314,19 @@ stages:
           cache: false
 
   critic_fit_figure:  # the critic alone on fixed data of its base (studies/critic_fit.py), from its CSV
-    cmd: python studies/critic_fit.py --plot-only
-    deps:
-      - studies/critic_fit.py
-      - results/paper/studies/critic_fit/lift-gmm_noise0.1.csv
-    outs:
-      - figures/paper/studies/critic_fit_lift-gmm_noise0.1.png:
-          cache: false
-      - figures/paper/studies/critic_fit_lift-gmm_noise0.1.pdf:
-          cache: false
+    foreach:  # measured on the episodes it trained on, and on 20 it did not
+      trained: {name: lift-gmm_noise0.1, args: ""}
+      holdout20: {name: lift-gmm_noise0.1_holdout20, args: --holdout 20}
+    do:
+      cmd: python studies/critic_fit.py --plot-only ${item.args}
+      deps:
+        - studies/critic_fit.py
+        - results/paper/studies/critic_fit/${item.name}.csv
+      outs:
+        - figures/paper/studies/critic_fit_${item.name}.png:
+            cache: false
+        - figures/paper/studies/critic_fit_${item.name}.pdf:
+            cache: false
 
   study_summaries:  # a learner study's table and figure, redrawn from its records in git (studies/run_study.py)
     foreach: [h1-noise, h4-recipe, h5-additions, h6-ours, h7-full-recipe, h8-demos]  # the grids whose records are in git (and study_table's deps below)

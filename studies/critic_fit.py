@@ -146,8 +146,7 @@ def draw(frame: pd.DataFrame, name: str, root: Path) -> None:
     successes as a black line, and below the AUC of Q telling the two apart: settings whose target takes
     a minimum over critics on the left, one critic or their mean on the right."""
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True, sharey="row")
-    settings = list(frame["setting"].unique())
-    colors = dict(zip(settings, plt.get_cmap("tab20").colors))
+    colors = dict(zip(SETTINGS, plt.get_cmap("tab20").colors))  # a setting's colour is the same in every figure
     for col, minimum in enumerate((True, False)):
         top, bottom = axes[:, col]
         for setting, part in frame.groupby("setting", sort=False):
