@@ -185,12 +185,13 @@ def main() -> None:
     parser.add_argument("--plot-only", action="store_true", help="redraw the figure from the committed CSV")
     args = parser.parse_args()
     layout = Layout("paper", args.root, study="critic_fit")
-    name = f"{args.base}_noise{args.noise:g}" + (f"_holdout{args.holdout}" if args.holdout else "")
+    data_name = f"{args.base}_noise{args.noise:g}"  # the collected data's; the fit's adds its holdout
+    name = data_name + (f"_holdout{args.holdout}" if args.holdout else "")
     out = layout.results / "studies" / "critic_fit" / f"{name}.csv"
     if args.plot_only:
         draw(pd.read_csv(out), name, args.root)
         return
-    cache = layout.checkpoints / f"{args.base}_noise{args.noise:g}_ep{args.episodes}_s{args.seed}.npz"
+    cache = layout.checkpoints / f"{data_name}_ep{args.episodes}_s{args.seed}.npz"
     if cache.exists():
         with np.load(cache) as f:
             data = dict(f)
