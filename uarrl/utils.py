@@ -10,7 +10,9 @@ import multiprocessing as mp
 import numbers
 import os
 import random
+import signal
 import sys
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -204,8 +206,24 @@ def map_jobs(fn, jobs: list, workers: int, initializer=None, initargs: tuple = (
         if initializer is not None:
             initializer(*initargs)
         return list(progress_bar(iterable=map(fn, jobs), total=len(jobs), **bar))
-    with mp.get_context("spawn").Pool(workers, initializer=initializer, initargs=initargs) as pool:
+    with mp.get_context("spawn").Pool(workers, initializer=initializer, initargs=initargs) as pool, _terminate_as_exit():
         return list(progress_bar(iterable=pool.imap(fn, jobs), total=len(jobs), **bar))
+
+
+@contextlib.contextmanager
+def _terminate_as_exit():
+    """SIGTERM (``kill PID``) raises SystemExit here, so that leaving the pool's ``with`` ends its workers:
+    by default the parent would die alone and its spawned workers run on, writing checkpoints."""
+    if threading.current_thread() is not threading.main_thread():  # signals reach the main thread only
+        yield
+        return
+    def exit_(signum, frame):
+        raise SystemExit(128 + signum)
+    previous = signal.signal(signal.SIGTERM, exit_)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def uarrl_imports(path: Path) -> list[str]:
