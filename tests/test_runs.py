@@ -337,7 +337,9 @@ def test_a_study_keeps_its_runs_apart_and_reads_its_critic(setup):
     assert Layout("smoke", setup.root).run_figures == setup.root / "figures/smoke/runs"
     assert frame["abs_a_r"].iloc[-1] < 0.3  # the residual starts with a small noise (std 0.1)
     critic = critic_vs_return(layout.checkpoints / f"{spec.run_id}.pt", window=25)
-    assert critic["step_from"].tolist() == [0, 25, 50] and critic["step_to"].iloc[-1] == 60  # 10-step episodes
+    assert (critic["step_from"].tolist(), critic["step_to"].tolist()) == ([0, 25, 50], [25, 50, 60])  # 10-step episodes
+    windows = critic_vs_return(layout.checkpoints / f"{spec.run_id}.pt", window=55)
+    assert (windows["step_from"].tolist(), windows["step_to"].tolist()) == ([0], [60])  # a tail of 5 joins the window
     assert critic["learner_share"].eq(1.0).all()  # RPL: the residual acts at every step
     assert np.isfinite(critic["Q_timeout"]).all()  # 10-step episodes time out
     assert critic["mean_a_r"].between(0, 1).all() and np.isfinite(critic[["Q_base", "Q_mean"]]).all().all()

@@ -68,8 +68,9 @@ def study_specs(grid: dict, settings: dict, seeds: list[int] | None = None, step
 
 
 def critic_vs_return(checkpoint: str | Path, window: int = 10_000) -> pd.DataFrame:
-    """Q(s, a_c) of a ResidualSAC run's critics (the min over them) against the discounted return
-    reached from the same stored transitions, per window of env steps.
+    """Q(s, a_c) of a ResidualSAC run's critics (reduced as its target reduces them) against the return
+    reached from the same stored transitions, per window of env steps (a tail under a tenth of a
+    window, the steps a checkpoint runs past its step to end an episode, joins the window before).
 
     On episodes that ended in success the return is exact (gamma^k for a success k steps later);
     on timed-out ones it is 0, a lower bound. ``learner`` rows are the transitions where the residual
@@ -101,11 +102,13 @@ def critic_vs_return(checkpoint: str | Path, window: int = 10_000) -> pd.DataFra
 
     def mean(values, where):
         return float(values[where].mean()) if where.any() else np.nan
+    # a checkpoint lands at the first episode end past its step: a tail under a tenth of a window joins the one before
+    starts = list(range(0, max(len(G) - window // 10, 1), window))
     rows = []
-    for lo in range(0, len(G), window):
-        s = slice(lo, lo + window)
+    for lo, hi in zip(starts, starts[1:] + [len(G)]):
+        s = slice(lo, hi)
         ok, out, acted = succeeded[s], ~succeeded[s], learner[s]
-        rows.append({"step_from": lo, "step_to": min(lo + window, len(G)), "success_share": float(ok.mean()),
+        rows.append({"step_from": lo, "step_to": hi, "success_share": float(ok.mean()),
                      "Q_success": mean(q[s], ok), "G_success": mean(G[s], ok), "Q_timeout": mean(q[s], out),
                      "learner_share": float(acted.mean()), "Q_learner": mean(q[s], acted),
                      "G_learner": mean(G[s], acted), "mean_a_r": float(a_r[s].mean()),
