@@ -180,13 +180,14 @@ h10-mean-target:
   settings:
     mean-nstep3-std0.1-fixed-noent: {sac: {target_q: mean, n_step: 3, backup_entropy: false,
                                            init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
-h11-mean-anchored:
+h11-mean-explore:
   about: >-
-    h10's critic (the mean of two in the target) valued successes at their return online but the
-    residual's own transitions at 0.27-0.49 for returns of 0.01-0.09, and its deterministic residual sat at
-    0.025-0.028 per dimension, near the constant 0.03 that costs the base half its success. Two anchors on
-    that learner: the residual pulled to 0 (residual_l2, which alone held RPL at its base, h5) and the
-    demonstrations in half of each batch (h8), both additions.
+    h10's learner (the mean of two critics in the target, 3-step returns, the noise fixed at 0.1, no entropy
+    term) held ours at its base's level to 1e5 steps with its critic near the returns, while its
+    deterministic residual shrank to 0.0004 per dimension: no drift left, and nothing learned. The paper's
+    curve dips (to ~0.47) before it climbs, as a residual that explores widely would. Two ways to explore
+    more on the mean target: the paper's learner otherwise unchanged (the std learned against its entropy
+    target, the entropy term in the target), and h10's with the noise fixed at 0.3.
   base: lift-gmm
   methods: [ours-distance]
   seeds: [0, 1]
@@ -195,7 +196,6 @@ h11-mean-anchored:
   eval_episodes: 20
   checkpoint_every: 2000
   settings:
-    mean-l2-nstep3-std0.1-fixed-noent: {sac: {target_q: mean, residual_l2: 1.0, n_step: 3, backup_entropy: false,
-                                              init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
-    mean-demos-nstep3-std0.1-fixed-noent: {sac: {target_q: mean, demo_ratio: 0.5, n_step: 3, backup_entropy: false,
-                                                 init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
+    mean: {sac: {target_q: mean}}
+    mean-nstep3-std0.3-fixed-noent: {sac: {target_q: mean, n_step: 3, backup_entropy: false,
+                                           init_log_std: -1.203973, log_std_bounds: [-1.203973, -1.203973]}}
