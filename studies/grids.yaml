@@ -199,3 +199,23 @@ h11-mean-explore:
     mean: {sac: {target_q: mean}}
     mean-nstep3-std0.3-fixed-noent: {sac: {target_q: mean, n_step: 3, backup_entropy: false,
                                            init_log_std: -1.203973, log_std_bounds: [-1.203973, -1.203973]}}
+h12-bound:
+  about: >-
+    The issue's fallback question: with the exploration noise fixed, how large a bound on the residual still
+    learns? Policy Decorator's bound of 0.1 (executed a_b + 0.1 a_r) on the paper's learner dipped to 0.35 and
+    came back to 0.80-0.95 by 1.8e5-2e5 steps (results/paper/lift_long_bounded/), but there the bound also
+    shrank the learned std's near-uniform noise tenfold; unbounded, the same learner fell to 0.00 by 1.1e5.
+    Here the noise is fixed (pre-squash std 0.1, no entropy term in the target, as h1/h4 fix it) and the
+    bound is 0.3 or 0.5; the paper's learner otherwise (two critics, the minimum in the target, 1-step).
+  base: lift-gmm
+  methods: [ours-distance]
+  seeds: [0, 1]
+  total_steps: 200000
+  eval_every: 10000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    scale0.3-std0.1-fixed-noent: {sac: {residual_scale: 0.3, backup_entropy: false,
+                                        init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
+    scale0.5-std0.1-fixed-noent: {sac: {residual_scale: 0.5, backup_entropy: false,
+                                        init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
