@@ -64,6 +64,9 @@ SETTINGS = {
     "mean-target-zero-init": {"target_q": "mean", "zero_init_critic": True},
     "one-critic-zero-init": {"num_critics": 1, "zero_init_critic": True},
     "mean-target-zero-init-nstep3": {"target_q": "mean", "zero_init_critic": True, "n_step": 3},
+    # the states standardised by the base policy's normaliser, as the base and Eq. 3 see them
+    "normalized": {"normalize_obs": True},
+    "mean-target-normalized": {"target_q": "mean", "normalize_obs": True},
     # no bootstrap at all: n-step returns to each episode's end, time-outs terminal, so the target is the
     # realized return G (a lower bound on time-outs): what this network can fit of E[G | s, a_c] on this data
     "monte-carlo": {"num_critics": 1, "n_step": 400, "timeout_terminal": True},
@@ -116,14 +119,16 @@ def _measure(agent: ResidualSAC, data: dict[str, np.ndarray], G: np.ndarray, suc
             "auc_success": float(auc)}
 
 
-def fit(job: tuple[str, dict, dict, float, int, int, int]) -> list[dict]:
+def fit(job: tuple[str, dict, dict, float, int, int, int, tuple]) -> list[dict]:
     """Train one setting's critic on ``data``, measure it on ``measured`` (the same rows, or held-out
-    episodes); one row per evaluation."""
-    setting, data, measured, noise, updates, every, seed = job
+    episodes); one row per evaluation. ``normalizer``: the base policy's (mean, std) of states."""
+    setting, data, measured, noise, updates, every, seed, normalizer = job
     cfg = _config(setting, noise)
     with torch_threads(1):
         seed_everything(seed)
         agent = ResidualSAC(data["obs"].shape[1], data["a_c"].shape[1], cfg)
+        if cfg.normalize_obs:
+            agent.set_obs_normalizer(*normalizer)
         buffer = _stored(data, cfg)
         buffer.rng = np.random.default_rng(seed)
         G, succeeded = returns_to_go(measured, cfg.gamma)  # the true returns, whatever the setting's ends
@@ -211,7 +216,9 @@ def main() -> None:
         train, measured = ({k: v[rows] for k, v in data.items()} for rows in (trained, ~trained))
         print(f"held out: {int((measured['last'] > 0).sum())} episodes, {len(measured['obs'])} transitions, "
               f"{int((measured['terminated'] > 0).sum())} successes")
-    jobs = [(s, train, measured, args.noise, args.updates, args.every, args.seed) for s in args.settings]
+    base = load_policy(layout.base_policies / f"{args.base}.pt")
+    normalizer = (base.obs_mean.numpy(), base.obs_std.numpy())
+    jobs = [(s, train, measured, args.noise, args.updates, args.every, args.seed, normalizer) for s in args.settings]
     rows = [row for part in map_jobs(fit, jobs, args.workers, desc="settings") for row in part]
     run = {"base": args.base, "episodes": args.episodes, "noise": args.noise, "seed": args.seed,
            "transitions": len(data["obs"]), "successes": int((data["terminated"] > 0).sum()),

@@ -219,3 +219,25 @@ h12-bound:
                                         init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
     scale0.5-std0.1-fixed-noent: {sac: {residual_scale: 0.5, backup_entropy: false,
                                         init_log_std: -2.302585, log_std_bounds: [-2.302585, -2.302585]}}
+h13-normalized:
+  about: >-
+    The learner saw raw states, while the base policy and Eq. 3 standardise them: on Lift the features that
+    decide a grasp and a lift vary by millimetres (the cube's height: std 0.003 over the demonstrations; the
+    fingers' opening: 0.007; the cube's position: 0.02) beside quaternion parts of 0.3-0.7, and a network at its
+    default initialisation, its first layer's weights ~0.2, is nearly blind to them: a critic that cannot tell
+    the states apart gives every state the same action gradient, and a residual that follows it drifts as a
+    constant, what every probe saw. Ours with the states standardised by the base's normaliser
+    (normalize_obs, an addition): on the paper's learner, and on h10's (the mean target, 3-step returns, the
+    noise fixed at 0.1, no entropy term).
+  base: lift-gmm
+  methods: [ours-distance]
+  seeds: [0, 1]
+  total_steps: 60000
+  eval_every: 5000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    normalized: {sac: {normalize_obs: true}}
+    normalized-mean-nstep3-std0.1-fixed-noent: {sac: {normalize_obs: true, target_q: mean, n_step: 3,
+                                                      backup_entropy: false, init_log_std: -2.302585,
+                                                      log_std_bounds: [-2.302585, -2.302585]}}

@@ -321,3 +321,28 @@ def test_residual_l2_adds_its_weight_times_the_residuals_squared_norm_to_eq11():
     agent.actor = FixedActor()  # a_r = 0.7 in both dimensions
     loss, *_ = agent.actor_loss(make_batch())
     torch.testing.assert_close(loss, (agent.alpha * -1.3 - 1.0 + 0.5 * 2 * 0.7 ** 2).detach())
+
+
+def test_the_obs_normalizer_standardises_every_state_the_actor_and_critics_see():
+    mean, std = torch.tensor([1.0, -2.0, 0.5]), torch.tensor([0.01, 3.0, 0.2])
+    plain, normed = make_agent(), make_agent(normalize_obs=True)  # the same initial weights
+    normed.set_obs_normalizer(mean, std)
+    batch = make_batch()
+    raw = {**batch, "obs": batch["obs"] * std + mean, "next_obs": batch["next_obs"] * std + mean}
+    torch.testing.assert_close(normed.value(raw["obs"], raw["a_c"]), plain.value(batch["obs"], batch["a_c"]))
+    np.testing.assert_allclose(normed.residual(raw["obs"].numpy(), deterministic=True),
+                               plain.residual(batch["obs"].numpy(), deterministic=True), rtol=1e-5, atol=1e-6)
+    for _ in range(3):  # its updates on raw states are the plain agent's on standardised ones
+        torch.manual_seed(5)
+        got = normed.update(raw)
+        torch.manual_seed(5)
+        want = plain.update(batch)
+        assert got == pytest.approx(want, rel=1e-4, abs=1e-6)
+    assert normed.value(raw["obs"], raw["a_c"]).sub(plain.value(raw["obs"], raw["a_c"])).abs().max() > 1e-3
+    restored = ResidualSAC(OBS, ACT, SACConfig(hidden_sizes=(32, 32), normalize_obs=True, device="cpu"))
+    restored.load_state_dict(normed.state_dict())  # the normaliser travels with a checkpoint
+    torch.testing.assert_close(restored.value(raw["obs"], raw["a_c"]), normed.value(raw["obs"], raw["a_c"]))
+    with pytest.raises(ValueError, match="mean and std of 3 values"):
+        normed.set_obs_normalizer(torch.zeros(4), torch.ones(4))
+    with pytest.raises(ValueError, match="std finite and positive"):
+        normed.set_obs_normalizer(torch.zeros(3), torch.tensor([1.0, 0.0, 1.0]))

@@ -203,3 +203,15 @@ def test_burn_in_executes_base_actions_and_trains_only_the_critic(base_policy, d
     assert np.isnan(records[-1]["actor_loss"]) and np.isfinite(records[-1]["critic_loss"])
     assert np.all(agent.residual(np.zeros((3, 2)), deterministic=True) == 0.0)  # actor never moved
     assert agent.num_updates == 2 * (400 - 100 + 1)  # utd_ratio critic updates per step
+
+
+def test_normalize_obs_gives_the_learner_the_base_policys_normaliser(base_policy, distance):
+    sac = SACConfig(hidden_sizes=(32, 32), batch_size=32, learning_starts=100, device="cpu", normalize_obs=True)
+    _, agent = run(make("point-gap"), make("point-gap"), base_policy, distance, ExponentialDecay(0.1, 200), sac,
+                   RunConfig(total_steps=150, eval_every=150, eval_episodes=1, seed=7, progress=False))
+    assert base_policy.obs_std.ne(1).any()  # the fixture's base has a normaliser of its own
+    torch.testing.assert_close(agent.obs_mean, base_policy.obs_mean)
+    torch.testing.assert_close(agent.obs_std, base_policy.obs_std)
+    _, plain = run(make("point-gap"), make("point-gap"), base_policy, distance, ExponentialDecay(0.1, 200), SAC,
+                   RunConfig(total_steps=150, eval_every=150, eval_episodes=1, seed=7, progress=False))
+    assert plain.obs_mean.eq(0).all() and plain.obs_std.eq(1).all()  # off by default: the raw states

@@ -97,6 +97,11 @@ class SACConfig:
     # an addition, not the paper's: the actor's loss adds this times E ||a_r||^2, pulling the residual to 0
     # where the critic cannot rank actions (a constant a_r of 0.03 per dimension halves Lift-GMM's success)
     residual_l2: float = 0.0
+    # an addition: the actor and critics see states standardised by the base policy's normaliser (its
+    # demonstrations' per-dimension mean and std), as the base and Eq. 3 do. Raw, the features that decide
+    # Lift vary by millimetres (the cube's height: std 0.003; the gripper's opening: 0.007) beside
+    # quaternion parts of 0.3-0.7, and a network at its default initialisation is nearly blind to them
+    normalize_obs: bool = False
     buffer_size: int = 1_000_000
     device: str = "auto"
 
@@ -189,6 +194,22 @@ class ResidualSAC:
         self.critic_opt = torch.optim.Adam(self.critics.parameters(), lr=cfg.critic_lr, **fused)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=cfg.temperature_lr, **fused)
         self.num_updates = 0
+        # the states' normaliser: the identity unless set_obs_normalizer installs the base's (normalize_obs)
+        self.obs_mean = torch.zeros(obs_dim, device=self.device)
+        self.obs_std = torch.ones(obs_dim, device=self.device)
+
+    def set_obs_normalizer(self, mean, std) -> None:
+        """Standardise every state the actor and critics see as ``(s - mean) / std`` (``normalize_obs``)."""
+        mean, std = (torch.as_tensor(x, dtype=torch.float32).reshape(-1) for x in (mean, std))
+        if mean.shape != (self.obs_dim,) or std.shape != (self.obs_dim,):
+            raise ValueError(f"ResidualSAC: the normaliser needs mean and std of {self.obs_dim} values, "
+                             f"got {tuple(mean.shape)} and {tuple(std.shape)}")
+        if not (torch.isfinite(mean).all() and torch.isfinite(std).all() and (std > 0).all()):
+            raise ValueError("ResidualSAC: the normaliser's mean must be finite and its std finite and positive")
+        self.obs_mean, self.obs_std = mean.to(self.device), std.to(self.device)
+
+    def standardize(self, obs: torch.Tensor) -> torch.Tensor:
+        return (obs - self.obs_mean) / self.obs_std
 
     @property
     def alpha(self) -> torch.Tensor:
@@ -199,7 +220,7 @@ class ResidualSAC:
         """Sample residual actions a_r ~ pi_r(. | s) for a batch ``(B, obs_dim)``."""
         obs = check_obs(obs, self.obs_dim, "ResidualSAC.residual")
         self.actor.eval()  # no dropout when acting
-        a_r, _ = self.actor(torch.as_tensor(obs, device=self.device), deterministic)
+        a_r, _ = self.actor(self.standardize(torch.as_tensor(obs, device=self.device)), deterministic)
         self.actor.train()
         return a_r.cpu().numpy()
 
@@ -229,12 +250,13 @@ class ResidualSAC:
     @torch.no_grad()
     def value(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """The critics' estimate of Q(s, action), reduced over the critics as Eq. 9's target is."""
-        return reduce_critics(q_values(self.critics, obs, action), self.cfg.target_q)
+        return reduce_critics(q_values(self.critics, self.standardize(obs), action), self.cfg.target_q)
 
     def critic_loss(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+        obs, next_obs = self.standardize(batch["obs"]), self.standardize(batch["next_obs"])
         with torch.no_grad():
-            a_r_next, log_prob_next = self.actor(batch["next_obs"])  # a'_r ~ pi_r(. | s')
-            q_next = reduce_critics(q_values(self.target_subset(), batch["next_obs"],
+            a_r_next, log_prob_next = self.actor(next_obs)  # a'_r ~ pi_r(. | s')
+            q_next = reduce_critics(q_values(self.target_subset(), next_obs,
                                              self.critic_action(a_r_next, batch["next_a_b"])), self.cfg.target_q)
             if self.cfg.backup_entropy:
                 q_next = q_next - self.alpha * log_prob_next
@@ -248,13 +270,14 @@ class ResidualSAC:
             taken = batch["a_c"]  # Eq. 10: Q_i(s, a_c) with the stored combined action
         else:
             taken = batch["a_c"] - batch["a_b"]  # the residual actually executed
-        q = q_values(self.critics, batch["obs"], taken)
+        q = q_values(self.critics, obs, taken)
         return ((q - y) ** 2).mean(dim=1).sum()  # sum over critics i of J_Q(phi_i)
 
     def actor_loss(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """Eq. 11's loss, and the sampled ``log pi_r(a_r | s)`` and ``a_r`` (detached, for the logs)."""
-        a_r, log_prob = self.actor(batch["obs"])  # a_r ~ pi_r(. | s)
-        q = q_values(self.critics, batch["obs"], self.critic_action(a_r, batch["a_b"]))
+        obs = self.standardize(batch["obs"])
+        a_r, log_prob = self.actor(obs)  # a_r ~ pi_r(. | s)
+        q = q_values(self.critics, obs, self.critic_action(a_r, batch["a_b"]))
         # SAC: the min of its critics; an ensemble with a target subset (REDQ): the mean of all
         q = reduce_critics(q, self.cfg.actor_q or ("min" if self.cfg.critic_subset is None else "mean"))
         # Eq. 11 (as a loss to minimise): alpha log pi_r(a_r | s) - Q(s, a_r + a_b)
@@ -310,6 +333,8 @@ class ResidualSAC:
             "critic_opt": self.critic_opt.state_dict(),
             "alpha_opt": self.alpha_opt.state_dict(),
             "num_updates": self.num_updates,
+            "obs_mean": self.obs_mean.cpu(),
+            "obs_std": self.obs_std.cpu(),
         }
 
     def load_state_dict(self, state: dict) -> None:
@@ -327,3 +352,5 @@ class ResidualSAC:
         self.critic_opt.load_state_dict(state["critic_opt"])
         self.alpha_opt.load_state_dict(state["alpha_opt"])
         self.num_updates = state["num_updates"]
+        if "obs_mean" in state:  # checkpoints from before normalize_obs have the identity
+            self.set_obs_normalizer(state["obs_mean"], state["obs_std"])

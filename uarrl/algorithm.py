@@ -110,6 +110,8 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
         keep_freed_memory()  # no page faults per update (Linux)
         agent = make_agent(obs_dim, act_dim)
         hp = agent.cfg
+        if getattr(hp, "normalize_obs", False):  # the learner sees states as the base policy does (an addition)
+            agent.set_obs_normalizer(base.obs_mean, base.obs_std)
         buffer = ReplayBuffer(obs_dim, act_dim, hp.buffer_size, seed=cfg.seed)
         demo_buffer = None
         if hp.demo_ratio > 0:
