@@ -491,8 +491,12 @@ def test_a_critic_fit_on_fixed_data_learns_which_episode_succeeded(monkeypatch):
     data["reward"][4] = data["terminated"][4] = data["last"][4] = data["last"][9] = 1.0
     authors = module._stored(data, module._config("authors-ends", 0.1))
     np.testing.assert_array_equal(authors.data["terminated"][[4, 9]], [0.0, 1.0])  # time-out terminal, success not
-    fitted = module.fit(("lr3e-4", data, data, 0.1, 1000, 500, 0))
+    fitted = module.fit(("lr3e-4", data, data, 0.1, 1000, 500, 0, None))
     assert [row["updates"] for row in fitted] == [0, 500, 1000]
     assert fitted[0]["G_success"] == pytest.approx(np.mean(0.99 ** np.arange(4, -1, -1)))
     assert fitted[-1]["abs_error_success"] < 0.5 * fitted[0]["abs_error_success"]
     assert fitted[-1]["auc_success"] == 1.0 and fitted[-1]["Q_success"] > fitted[-1]["Q_timeout"]
+    # with the states standardised (as by a base policy's normaliser: its std floored above 0) it learns too
+    normalizer = (obs.mean(0), np.maximum(obs.std(0), 1e-6))
+    normed = module.fit(("mean-target-normalized", data, data, 0.1, 1000, 500, 0, normalizer))
+    assert normed[-1]["auc_success"] == 1.0 and normed[-1]["Q_success"] > normed[-1]["Q_timeout"]
