@@ -208,7 +208,7 @@ class ResidualSAC:
             raise ValueError("ResidualSAC: the normaliser's mean must be finite and its std finite and positive")
         self.obs_mean, self.obs_std = mean.to(self.device), std.to(self.device)
 
-    def standardize(self, obs: torch.Tensor) -> torch.Tensor:
+    def normalize(self, obs: torch.Tensor) -> torch.Tensor:
         return (obs - self.obs_mean) / self.obs_std
 
     @property
@@ -220,7 +220,7 @@ class ResidualSAC:
         """Sample residual actions a_r ~ pi_r(. | s) for a batch ``(B, obs_dim)``."""
         obs = check_obs(obs, self.obs_dim, "ResidualSAC.residual")
         self.actor.eval()  # no dropout when acting
-        a_r, _ = self.actor(self.standardize(torch.as_tensor(obs, device=self.device)), deterministic)
+        a_r, _ = self.actor(self.normalize(torch.as_tensor(obs, device=self.device)), deterministic)
         self.actor.train()
         return a_r.cpu().numpy()
 
@@ -250,10 +250,10 @@ class ResidualSAC:
     @torch.no_grad()
     def value(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """The critics' estimate of Q(s, action), reduced over the critics as Eq. 9's target is."""
-        return reduce_critics(q_values(self.critics, self.standardize(obs), action), self.cfg.target_q)
+        return reduce_critics(q_values(self.critics, self.normalize(obs), action), self.cfg.target_q)
 
     def critic_loss(self, batch: dict[str, torch.Tensor]) -> torch.Tensor:
-        obs, next_obs = self.standardize(batch["obs"]), self.standardize(batch["next_obs"])
+        obs, next_obs = self.normalize(batch["obs"]), self.normalize(batch["next_obs"])
         with torch.no_grad():
             a_r_next, log_prob_next = self.actor(next_obs)  # a'_r ~ pi_r(. | s')
             q_next = reduce_critics(q_values(self.target_subset(), next_obs,
@@ -275,7 +275,7 @@ class ResidualSAC:
 
     def actor_loss(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """Eq. 11's loss, and the sampled ``log pi_r(a_r | s)`` and ``a_r`` (detached, for the logs)."""
-        obs = self.standardize(batch["obs"])
+        obs = self.normalize(batch["obs"])
         a_r, log_prob = self.actor(obs)  # a_r ~ pi_r(. | s)
         q = q_values(self.critics, obs, self.critic_action(a_r, batch["a_b"]))
         # SAC: the min of its critics; an ensemble with a target subset (REDQ): the mean of all
