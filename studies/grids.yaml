@@ -228,7 +228,9 @@ h13-normalized:
     the states apart gives every state the same action gradient, and a residual that follows it drifts as a
     constant, what every probe saw. Ours with the states standardised by the base's normaliser
     (normalize_obs, an addition): on the paper's learner, and on h10's (the mean target, 3-step returns, the
-    noise fixed at 0.1, no entropy term).
+    noise fixed at 0.1, no entropy term); and h10's with the noise fixed at 0.3, where on raw states (h11) the
+    mean target overvalued the residual's actions and the residual drifted: does a critic that tells the states
+    apart value wider exploration right?
   base: lift-gmm
   methods: [ours-distance]
   seeds: [0, 1]
@@ -241,3 +243,6 @@ h13-normalized:
     normalized-mean-nstep3-std0.1-fixed-noent: {sac: {normalize_obs: true, target_q: mean, n_step: 3,
                                                       backup_entropy: false, init_log_std: -2.302585,
                                                       log_std_bounds: [-2.302585, -2.302585]}}
+    normalized-mean-nstep3-std0.3-fixed-noent: {sac: {normalize_obs: true, target_q: mean, n_step: 3,
+                                                      backup_entropy: false, init_log_std: -1.203973,
+                                                      log_std_bounds: [-1.203973, -1.203973]}}
