@@ -246,3 +246,20 @@ h13-normalized:
     normalized-mean-nstep3-std0.3-fixed-noent: {sac: {normalize_obs: true, target_q: mean, n_step: 3,
                                                       backup_entropy: false, init_log_std: -1.203973,
                                                       log_std_bounds: [-1.203973, -1.203973]}}
+h14-authors-ends:
+  about: >-
+    Hypothesis 2 on ours, where the authors' method learned: their code stored time-outs as terminal and
+    bootstrapped successes (docs/authors_code.md), so a success's value climbs towards 1 / (1 - gamma) while a
+    time-out is pinned at 0, a gap far larger than the correct semantics' ~0.5 against ~0.2 that every critic here
+    struggled to keep. Their target (no entropy term) with their episode ends; the paper's learner otherwise (the
+    std learned, two critics and their minimum, one update per step). A fidelity check, never the default unless
+    the evidence says so.
+  base: lift-gmm
+  methods: [ours-distance]
+  seeds: [0, 1]
+  total_steps: 60000
+  eval_every: 5000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    authors-ends-noent: {sac: {timeout_terminal: true, success_terminal: false, backup_entropy: false}}
