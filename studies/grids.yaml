@@ -263,3 +263,21 @@ h14-authors-ends:
   checkpoint_every: 2000
   settings:
     authors-ends-noent: {sac: {timeout_terminal: true, success_terminal: false, backup_entropy: false}}
+h15-authors-networks:
+  about: >-
+    Hypothesis 3 on ours, where the authors' method learned (h3's RPL screens were never run): their networks
+    together, tanh activations in actor and critic, actor dropout 0.5 (also when sampling a'_r for the target),
+    learning rates warmed up over 2000 updates, the actor on the mean of the critics; the paper's learner
+    otherwise (the std learned, two critics, the minimum in the target, one update per step). Every unbounded
+    learner so far either shrank its residual to ~0 or committed ~0.5 per dimension that its critic overvalued;
+    a ReLU critic extrapolates linearly in the action away from the data, a tanh one saturates, and dropout
+    smooths the actor and the target's a'_r.
+  base: lift-gmm
+  methods: [ours-distance]
+  seeds: [0, 1]
+  total_steps: 60000
+  eval_every: 5000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    networks: {sac: {activation: tanh, actor_dropout: 0.5, lr_warmup: 2000, actor_q: mean}}
