@@ -343,11 +343,13 @@ def test_a_study_keeps_its_runs_apart_and_reads_its_critic(setup):
     assert critic["learner_share"].eq(1.0).all()  # RPL: the residual acts at every step
     assert np.isfinite(critic["Q_timeout"]).all()  # 10-step episodes time out
     assert critic["mean_a_r"].between(0, 1).all() and np.isfinite(critic[["Q_base", "Q_mean"]]).all().all()
+    assert (critic["bias_a_r"] <= critic["mean_a_r"] + 1e-6).all()  # |E a_r| <= E |a_r|, per dimension
     critic.to_csv(layout.runs / spec.cell / f"critic_{spec.run_id}.csv", index=False)
     row = summarize_study(layout.runs).iloc[0]
     assert (row["method"], row["setting"], row["seeds"], row["budget_steps"]) == ("rpl", "std0.1", 1, 60)
     assert row["last_Q_timeout"] == pytest.approx(critic["Q_timeout"].iloc[-1])
     assert row["last_mean_a_r"] == pytest.approx(critic["mean_a_r"].iloc[-1])
+    assert row["last_bias_a_r"] == pytest.approx(critic["bias_a_r"].iloc[-1])
 
 
 def write_study_records(folder):

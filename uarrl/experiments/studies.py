@@ -78,8 +78,10 @@ def critic_vs_return(checkpoint: str | Path, window: int = 10_000) -> pd.DataFra
     the returns, gives the actor an action gradient that is noise.
 
     Where the checkpoint's actor has gone, on each window's states: ``mean_a_r``, its deterministic
-    residual's mean |a_r| per dimension (exploration noise excluded: what an evaluation executes), and
-    the critic at the base action and at the one that residual makes, ``Q_base`` and ``Q_mean``: an
+    residual's mean |a_r| per dimension (exploration noise excluded: what an evaluation executes),
+    ``bias_a_r``, the part of it a constant offset explains (|mean over the window's states of a_r| per
+    dimension, averaged over dimensions: equal to ``mean_a_r`` for a drift, near 0 for a residual that
+    varies with the state), and the critic at the base action and at the one that residual makes, ``Q_base`` and ``Q_mean``: an
     actor far from 0 on a critic that scores both alike follows the critic's errors.
     """
     state = load_checkpoint(checkpoint, expected_kind="ResidualRun")
@@ -98,7 +100,7 @@ def critic_vs_return(checkpoint: str | Path, window: int = 10_000) -> pd.DataFra
     q, q_base, q_mean = (agent.value(obs, action).numpy() for action in
                          (torch.as_tensor(data["a_c"]), agent.critic_action(torch.zeros_like(a_r), a_b),
                           agent.critic_action(a_r, a_b)))
-    a_r = a_r.abs().mean(dim=-1).numpy()
+    a_r = a_r.numpy()
 
     def mean(values, where):
         return float(values[where].mean()) if where.any() else np.nan
@@ -111,7 +113,8 @@ def critic_vs_return(checkpoint: str | Path, window: int = 10_000) -> pd.DataFra
         rows.append({"step_from": lo, "step_to": hi, "success_share": float(ok.mean()),
                      "Q_success": mean(q[s], ok), "G_success": mean(G[s], ok), "Q_timeout": mean(q[s], out),
                      "learner_share": float(acted.mean()), "Q_learner": mean(q[s], acted),
-                     "G_learner": mean(G[s], acted), "mean_a_r": float(a_r[s].mean()),
+                     "G_learner": mean(G[s], acted), "mean_a_r": float(np.abs(a_r[s]).mean()),
+                     "bias_a_r": float(np.abs(a_r[s].mean(axis=0)).mean()),
                      "Q_base": float(q_base[s].mean()), "Q_mean": float(q_mean[s].mean())})
     return pd.DataFrame(rows)
 
@@ -167,8 +170,8 @@ def summarize_study(runs_dir: str | Path) -> pd.DataFrame:
             row[f"abs_a_r_{k}"] = _mean([_at(r, "abs_a_r", step) for r in runs])
         critics = [pd.read_csv(p).iloc[-1] for p in sorted(cell_dir.glob("critic_*.csv"))]
         row["critic_window_to"] = _mean([c["step_to"] for c in critics])  # the last checkpoint's step
-        for column in ("Q_success", "G_success", "Q_timeout", "Q_learner", "G_learner", "mean_a_r", "Q_base",
-                       "Q_mean"):
-            row[f"last_{column}"] = _mean([c.get(column, np.nan) for c in critics])  # earlier files lack the last three
+        for column in ("Q_success", "G_success", "Q_timeout", "Q_learner", "G_learner", "mean_a_r", "bias_a_r",
+                       "Q_base", "Q_mean"):
+            row[f"last_{column}"] = _mean([c.get(column, np.nan) for c in critics])  # earlier files lack the later columns
         rows.append(row)
     return pd.DataFrame(rows)
