@@ -281,3 +281,22 @@ h15-authors-networks:
   checkpoint_every: 2000
   settings:
     networks: {sac: {activation: tanh, actor_dropout: 0.5, lr_warmup: 2000, actor_q: mean}}
+h16-gated:
+  about: >-
+    Where the gate is closed the residual never acts and the critic has seen a_b only, yet the paper's updates
+    use a_b + a_r there: Eq. 9's target bootstraps from Q(s', a'_b + a'_r) at every s', the critic's
+    extrapolation wherever the gate stayed closed, and Eq. 11 moves the actor in states it never acts in, whose
+    residual then acts as tau falls and the gate opens. The committed residuals the paper's learner reached
+    (0.5-0.6 per dimension, mostly varying with the state: h11, h13, h14) and its critics' overvaluation of
+    every transition fit that. Here the updates follow the gated policy that acts, at tau now (an addition:
+    `gated_target`, a'_c = a'_b where U(s') < tau; `gated_actor`, Eq. 11 over the states where the residual
+    acts); the paper's learner otherwise.
+  base: lift-gmm
+  methods: [ours-distance]
+  seeds: [0, 1]
+  total_steps: 60000
+  eval_every: 5000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    gated: {sac: {gated_target: true, gated_actor: true}}

@@ -346,3 +346,45 @@ def test_the_obs_normalizer_standardises_every_state_the_actor_and_critics_see()
         normed.set_obs_normalizer(torch.zeros(4), torch.ones(4))
     with pytest.raises(ValueError, match="std finite and positive"):
         normed.set_obs_normalizer(torch.zeros(3), torch.tensor([1.0, 0.0, 1.0]))
+
+
+def test_a_gated_target_bootstraps_from_a_b_where_the_gate_is_closed_at_s_next(monkeypatch):
+    agent = make_agent(gated_target=True)
+    agent.actor = FixedActor()
+    batch = make_batch()
+    batch["next_acts"] = (torch.arange(B) % 2).float()  # the gate open at every other s'
+    seen = spy_on_critics(agent, monkeypatch)
+    agent.critic_loss(batch)
+    open_ = batch["next_acts"].bool()
+    target_action = seen[0][1]
+    torch.testing.assert_close(target_action[open_], (agent.actor.a_r + batch["next_a_b"]).clamp(-1, 1)[open_])
+    torch.testing.assert_close(target_action[~open_], batch["next_a_b"][~open_])  # Eq. 5 at s': a'_c = a'_b
+    with torch.no_grad():  # and no entropy bonus where the residual does not act
+        x_next = torch.cat([batch["next_obs"], target_action], -1)
+        q_next = torch.minimum(*(q(x_next).squeeze(-1) for q in agent.target_critics))
+        y = batch["reward"] + agent.cfg.gamma * (q_next - agent.alpha * agent.actor.log_prob * batch["next_acts"])
+        x = torch.cat([batch["obs"], batch["a_c"]], -1)
+        expected = sum(((q(x).squeeze(-1) - y) ** 2).mean() for q in agent.critics)
+    monkeypatch.undo()
+    torch.testing.assert_close(agent.critic_loss(batch), expected)
+
+
+@pytest.mark.parametrize("gated_actor", [True, False])
+def test_a_gated_actor_learns_only_from_the_states_where_its_residual_acts(gated_actor):
+    agent = make_agent(gated_actor=gated_actor)
+    batch = make_batch()
+    batch["acts"] = (torch.arange(B) < 4).float()  # the residual acts in the first four states only
+    moved = {**batch, "obs": batch["obs"].clone()}
+    moved["obs"][4:] += 3.0  # change only the states where it does not act
+
+    def losses(b):
+        torch.manual_seed(5)  # the same noise for a_r in both batches
+        loss, log_prob, _ = agent.actor_loss(b)
+        alpha_loss = agent.over_acting(agent.log_alpha * (log_prob + agent.target_entropy), b)
+        return loss, alpha_loss
+
+    (loss, alpha_loss), (loss_moved, alpha_moved) = losses(batch), losses(moved)
+    if gated_actor:
+        torch.testing.assert_close((loss, alpha_loss), (loss_moved, alpha_moved))
+    else:
+        assert not torch.isclose(loss, loss_moved)

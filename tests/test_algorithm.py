@@ -3,7 +3,7 @@ import pytest
 import torch
 
 from uarrl.agent import ResidualSAC, SACConfig
-from uarrl.algorithm import RunConfig, run
+from uarrl.algorithm import RunConfig, learn, run
 from uarrl.episodes import evaluate
 from uarrl.buffer import ReplayBuffer
 from uarrl.envs import make
@@ -215,3 +215,37 @@ def test_normalize_obs_gives_the_learner_the_base_policys_normaliser(base_policy
     _, plain = run(make("point-gap"), make("point-gap"), base_policy, distance, ExponentialDecay(0.1, 200), SAC,
                    RunConfig(total_steps=150, eval_every=150, eval_episodes=1, seed=7, progress=False))
     assert plain.obs_mean.eq(0).all() and plain.obs_std.eq(1).all()  # off by default: the raw states
+
+
+def test_gated_updates_see_eq5_at_tau_now_and_need_the_uncertainty_gate(base_policy, distance, monkeypatch):
+    seen = []
+    original = ResidualSAC.update
+
+    def spy(self, batch, update_actor=True):
+        seen.append({k: batch[k].numpy().copy() for k in ("obs", "next_obs", "acts", "next_acts")})
+        return original(self, batch, update_actor)
+
+    monkeypatch.setattr(ResidualSAC, "update", spy)
+    sac = SACConfig(hidden_sizes=(32, 32), batch_size=32, learning_starts=100, device="cpu", gated_target=True,
+                    gated_actor=True)
+    schedule = ExponentialDecay(0.1, 200)
+    records, _ = run(make("point-gap"), make("point-gap"), base_policy, distance, schedule, sac,
+                     RunConfig(total_steps=200, eval_every=200, eval_episodes=1, progress=False))
+    assert len(seen) == 101 and np.isfinite(records[-1]["critic_loss"])
+    for i, batch in enumerate(seen):  # update i comes at env step 100 + i
+        tau = schedule(100 + i)
+        np.testing.assert_array_equal(batch["acts"], distance(batch["obs"]) >= tau)
+        np.testing.assert_array_equal(batch["next_acts"], distance(batch["next_obs"]) >= tau)
+    acts = np.concatenate([b["acts"] for b in seen])
+    assert 0 < acts.mean() < 1  # the gate both open and closed on replayed states
+
+    class Coin:  # a switch without an uncertainty (Policy Decorator's)
+        def reset(self, seed):
+            pass
+
+        def __call__(self, obs, step):
+            return True
+
+    with pytest.raises(ValueError, match="uncertainty gate"):
+        learn(make("point-gap"), make("point-gap"), base_policy, lambda o, a: ResidualSAC(o, a, sac), Coin(),
+              RunConfig(total_steps=10, progress=False))

@@ -2,10 +2,12 @@ import math
 
 import numpy as np
 import pytest
+import torch
 
 from uarrl.episodes import executed_action
 from uarrl.gating import UncertaintyGate
 from uarrl.schedules import Constant, ExponentialDecay, Progressive, make_schedule
+from uarrl.uncertainty import DistanceToData
 
 
 def test_eq6_values():
@@ -93,3 +95,17 @@ def test_combined_action_is_clipped_and_nan_uncertainty_fails():
     assert acted
     with pytest.raises(ValueError, match="NaN"):
         UncertaintyGate(FixedU(np.nan), Constant(0.1))(np.zeros(2), step=0)
+
+
+def test_a_replayed_batch_is_gated_as_eq5_would_gate_it_now():
+    data = np.zeros((5, 2), np.float32)
+    gate = UncertaintyGate(DistanceToData(data, normalize=False, device="cpu"), ExponentialDecay(U=1.0, decay_rate=100))
+    batch = {"obs": torch.tensor([[0.0, 0.0], [0.5, 0.0]]), "next_obs": torch.tensor([[0.2, 0.0], [2.0, 0.0]]),
+             "reward": torch.zeros(2)}
+    # U = 0, 0.5 at s and 0.2, 2.0 at s'; tau(0) = 1, tau(100) = 0.37, tau(200) = 0.14
+    assert {k: v.tolist() for k, v in gate.replayed(batch, 0).items()} == {"acts": [0, 0], "next_acts": [0, 1]}
+    assert {k: v.tolist() for k, v in gate.replayed(batch, 100).items()} == {"acts": [0, 1], "next_acts": [0, 1]}
+    assert gate.replayed(batch, 200)["next_acts"].tolist() == [1, 1]
+    assert UncertaintyGate(None, Constant(1.0)).replayed(batch, 0)["acts"].tolist() == [1, 1]  # no gate
+    with pytest.raises(ValueError, match="state alone"):
+        UncertaintyGate(FixedU(0.3), Constant(1.0)).replayed(batch, 0)

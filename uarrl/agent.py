@@ -102,6 +102,14 @@ class SACConfig:
     # Lift vary by millimetres (the cube's height: std 0.003; the gripper's opening: 0.007) beside
     # quaternion parts of 0.3-0.7, and a network at its default initialisation is nearly blind to them
     normalize_obs: bool = False
+    # an addition, not the paper's: update the gated policy that acts (Eq. 5 at tau now), from the batch's
+    # ``acts``/``next_acts`` (1 where U >= tau at s / s'; uarrl.gating.UncertaintyGate.replayed). gated_target:
+    # Eq. 9's a'_c is a'_b where the gate is closed at s' (no a'_r, no entropy bonus). The paper adds a'_r
+    # everywhere, and where the gate has stayed closed the critic has seen a_b only, so Q(s', a'_b + a'_r)
+    # there is its extrapolation, which bootstrapping carries to every state. gated_actor: Eq. 11 (and the
+    # temperature's loss) averaged over the states where the residual acts, not those it never acts in
+    gated_target: bool = False
+    gated_actor: bool = False
     buffer_size: int = 1_000_000
     device: str = "auto"
 
@@ -256,6 +264,8 @@ class ResidualSAC:
         obs, next_obs = self.normalize(batch["obs"]), self.normalize(batch["next_obs"])
         with torch.no_grad():
             a_r_next, log_prob_next = self.actor(next_obs)  # a'_r ~ pi_r(. | s')
+            if self.cfg.gated_target:  # Eq. 5 at s': a'_c = a'_b where U(s') < tau
+                a_r_next, log_prob_next = a_r_next * batch["next_acts"][:, None], log_prob_next * batch["next_acts"]
             q_next = reduce_critics(q_values(self.target_subset(), next_obs,
                                              self.critic_action(a_r_next, batch["next_a_b"])), self.cfg.target_q)
             if self.cfg.backup_entropy:
@@ -281,10 +291,17 @@ class ResidualSAC:
         # SAC: the min of its critics; an ensemble with a target subset (REDQ): the mean of all
         q = reduce_critics(q, self.cfg.actor_q or ("min" if self.cfg.critic_subset is None else "mean"))
         # Eq. 11 (as a loss to minimise): alpha log pi_r(a_r | s) - Q(s, a_r + a_b)
-        loss = (self.alpha.detach() * log_prob - q).mean()
+        loss = self.over_acting(self.alpha.detach() * log_prob - q, batch)
         if self.cfg.residual_l2:
             loss = loss + self.cfg.residual_l2 * (a_r ** 2).sum(-1).mean()
         return loss, log_prob.detach(), a_r.detach()
+
+    def over_acting(self, values: torch.Tensor, batch: dict[str, torch.Tensor]) -> torch.Tensor:
+        """The batch mean of per-state ``values``; with ``gated_actor``, over the states where the residual acts."""
+        if not self.cfg.gated_actor:
+            return values.mean()
+        acts = batch["acts"]
+        return (acts * values).sum() / acts.sum().clamp(min=1.0)
 
     def update(self, batch: dict[str, torch.Tensor], update_actor: bool = True) -> dict[str, float]:
         """One critic step (Eq. 10), optionally one actor (Eq. 11) and temperature step, then Polyak."""
@@ -308,7 +325,7 @@ class ResidualSAC:
             actor_loss.backward()
             self.actor_opt.step()
             self.critics.requires_grad_(True)
-            alpha_loss = -(self.log_alpha * (log_prob + self.target_entropy)).mean()
+            alpha_loss = -self.over_acting(self.log_alpha * (log_prob + self.target_entropy), batch)
             self.alpha_opt.zero_grad(set_to_none=True)
             alpha_loss.backward()
             self.alpha_opt.step()

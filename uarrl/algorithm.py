@@ -120,6 +120,9 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
             demo_buffer = demonstration_buffer(demos, copy.deepcopy(base), hp.success_terminal)
             demo_buffer.rng = buffer.rng  # one sampling stream, checkpointed with the online buffer
         eval_base, eval_switch = copy.deepcopy(base), copy.deepcopy(switch)  # own recurrent state
+        gated = getattr(hp, "gated_target", False) or getattr(hp, "gated_actor", False)  # an addition
+        if gated and not isinstance(switch, UncertaintyGate):
+            raise ValueError(f"gated_target / gated_actor need Eq. 5's uncertainty gate, got {type(switch).__name__}")
         ckpt, fingerprint, (step, episode, records, stats, wall_before) = start_or_resume(cfg, agent, switch, buffer,
                                                                                        resume, base)
         started = time.perf_counter()
@@ -163,6 +166,8 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
                     update_actor = not burn_in and agent.num_updates % hp.actor_every == 0
                     batch = sample_mixed(buffer, demo_buffer, hp.batch_size, hp.demo_ratio, agent.device,
                                          hp.n_step, hp.gamma)
+                    if gated:  # where the gate opens at tau now, at s and s' (Eq. 5)
+                        batch.update(switch.replayed(batch, step))
                     stats.add_losses(agent.update(batch, update_actor))
 
             if terminated or truncated:

@@ -7,6 +7,9 @@ The combined action itself, ``a_c = clip(a_b + a_r, -1, 1)``, is the agent's
 from __future__ import annotations
 
 import numpy as np
+import torch
+
+from uarrl.uncertainty import DistanceToData
 
 
 class UncertaintyGate:
@@ -31,6 +34,21 @@ class UncertaintyGate:
         if np.isnan(u).any():
             raise ValueError("UncertaintyGate: uncertainty is NaN")
         return not bool(u[0] < self.schedule(step))  # Eq. 5: base only if U(s) < tau
+
+    def replayed(self, batch: dict[str, torch.Tensor], step: int) -> dict[str, torch.Tensor]:
+        """Eq. 5 on a replayed batch at tau(step): ``acts`` and ``next_acts``, 1.0 where the residual would act
+        now at s and at s' (SACConfig.gated_target / gated_actor). The metric must be a function of the state
+        alone (distance to data); an ensemble's variance needs its members' samples and recurrent context."""
+        if self.metric is None:
+            ones = torch.ones_like(batch["reward"])
+            return {"acts": ones, "next_acts": ones}
+        if not isinstance(self.metric, DistanceToData):
+            raise ValueError(f"UncertaintyGate.replayed: gated updates need a metric of the state alone "
+                             f"(DistanceToData), got {type(self.metric).__name__}")
+        states = torch.cat([batch["obs"], batch["next_obs"]]).cpu().numpy()
+        acts = torch.as_tensor(self.metric(states) >= self.schedule(step), dtype=torch.float32,
+                               device=batch["obs"].device)
+        return {"acts": acts[: len(states) // 2], "next_acts": acts[len(states) // 2:]}
 
     def describe(self, step: int) -> dict[str, float]:
         return {"tau": float(self.schedule(step))}
