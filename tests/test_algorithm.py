@@ -222,7 +222,7 @@ def test_gated_updates_see_eq5_at_tau_now_and_need_the_uncertainty_gate(base_pol
     original = ResidualSAC.update
 
     def spy(self, batch, update_actor=True):
-        seen.append({k: batch[k].numpy().copy() for k in ("obs", "next_obs", "acts", "next_acts")})
+        seen.append({k: batch[k].numpy().copy() for k in ("obs", "next_obs", "acts", "next_acts", "u", "next_u")})
         return original(self, batch, update_actor)
 
     monkeypatch.setattr(ResidualSAC, "update", spy)
@@ -234,8 +234,10 @@ def test_gated_updates_see_eq5_at_tau_now_and_need_the_uncertainty_gate(base_pol
     assert len(seen) == 101 and np.isfinite(records[-1]["critic_loss"])
     for i, batch in enumerate(seen):  # update i comes at env step 100 + i
         tau = schedule(100 + i)
-        np.testing.assert_array_equal(batch["acts"], distance(batch["obs"]) >= tau)
-        np.testing.assert_array_equal(batch["next_acts"], distance(batch["next_obs"]) >= tau)
+        np.testing.assert_allclose(batch["u"], distance(batch["obs"]), rtol=1e-6)  # U(s), U(s') as stored
+        np.testing.assert_allclose(batch["next_u"], distance(batch["next_obs"]), rtol=1e-6)
+        np.testing.assert_array_equal(batch["acts"], batch["u"] >= tau)
+        np.testing.assert_array_equal(batch["next_acts"], batch["next_u"] >= tau)
     acts = np.concatenate([b["acts"] for b in seen])
     assert 0 < acts.mean() < 1  # the gate both open and closed on replayed states
 

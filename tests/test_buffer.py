@@ -22,7 +22,7 @@ def test_round_trip_every_field(rng):
     assert set(batch) == set(FIELDS)
     for j in range(64):
         i = int(batch["reward"][j])  # the reward is the row index
-        for field, value in zip(FIELDS, rows[i] + (rows[i][-1],)):  # last: terminated unless given
+        for field, value in zip(FIELDS, rows[i] + (rows[i][-1], 0.0, 0.0)):  # last: terminated unless given; no U
             np.testing.assert_allclose(batch[field][j].numpy(), np.float32(value))
 
 

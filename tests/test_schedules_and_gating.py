@@ -98,14 +98,15 @@ def test_combined_action_is_clipped_and_nan_uncertainty_fails():
 
 
 def test_a_replayed_batch_is_gated_as_eq5_would_gate_it_now():
-    data = np.zeros((5, 2), np.float32)
-    gate = UncertaintyGate(DistanceToData(data, normalize=False, device="cpu"), ExponentialDecay(U=1.0, decay_rate=100))
-    batch = {"obs": torch.tensor([[0.0, 0.0], [0.5, 0.0]]), "next_obs": torch.tensor([[0.2, 0.0], [2.0, 0.0]]),
-             "reward": torch.zeros(2)}
-    # U = 0, 0.5 at s and 0.2, 2.0 at s'; tau(0) = 1, tau(100) = 0.37, tau(200) = 0.14
+    gate = UncertaintyGate(DistanceToData(np.zeros((5, 2), np.float32), normalize=False, device="cpu"),
+                           ExponentialDecay(U=1.0, decay_rate=100))
+    assert [gate.uncertainty(np.array(s, np.float32)) for s in ([0.0, 0.0], [0.0, 0.5])] == [0.0, 0.5]
+    batch = {"u": torch.tensor([0.0, 0.5]), "next_u": torch.tensor([0.2, 2.0])}  # U at s and s', as stored
+    # tau(0) = 1, tau(100) = 0.37, tau(200) = 0.14
     assert {k: v.tolist() for k, v in gate.replayed(batch, 0).items()} == {"acts": [0, 0], "next_acts": [0, 1]}
     assert {k: v.tolist() for k, v in gate.replayed(batch, 100).items()} == {"acts": [0, 1], "next_acts": [0, 1]}
     assert gate.replayed(batch, 200)["next_acts"].tolist() == [1, 1]
-    assert UncertaintyGate(None, Constant(1.0)).replayed(batch, 0)["acts"].tolist() == [1, 1]  # no gate
+    no_gate = UncertaintyGate(None, Constant(1.0))
+    assert no_gate.uncertainty(np.zeros(2)) == 0.0 and no_gate.replayed(batch, 0)["acts"].tolist() == [1, 1]
     with pytest.raises(ValueError, match="state alone"):
-        UncertaintyGate(FixedU(0.3), Constant(1.0)).replayed(batch, 0)
+        UncertaintyGate(FixedU(0.3), Constant(1.0)).uncertainty(np.zeros(2))

@@ -123,6 +123,8 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
         gated = getattr(hp, "gated_target", False) or getattr(hp, "gated_actor", False)  # an addition
         if gated and not isinstance(switch, UncertaintyGate):
             raise ValueError(f"gated_target / gated_actor need Eq. 5's uncertainty gate, got {type(switch).__name__}")
+        # U(s), U(s') stored with each transition for the gated updates (one query per step; 0 otherwise)
+        uncertainty = switch.uncertainty if gated else (lambda obs: 0.0)
         ckpt, fingerprint, (step, episode, records, stats, wall_before) = start_or_resume(cfg, agent, switch, buffer,
                                                                                        resume, base)
         started = time.perf_counter()
@@ -145,6 +147,7 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
         bar = progress_bar(total=cfg.total_steps, initial=step, desc=cfg.progress_desc, disable=not cfg.progress,
                            mininterval=cfg.progress_mininterval, position=cfg.progress_position)
         s, a_b = start_episode(env, base, switch, episode_seed(cfg.seed, 0, episode))  # a_b ~ pi_b(s_0)
+        u = uncertainty(s)
         while step < cfg.total_steps:
             if step % cfg.eval_every == 0:
                 record(step)
@@ -155,8 +158,9 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
             a_c, learner_acted = executed_action(agent, switch, s, a_b, step, burn_in=burn_in)
             s_next, r, terminated, truncated, info = env.step(a_c)
             a_b_next = base.act(s_next[None])[0]  # a'_b ~ pi_b(s_t+1), executed next if not done
+            u_next = uncertainty(s_next)
             buffer.add(s, a_c, a_b, r, s_next, a_b_next, terminal_flag(terminated, truncated, hp),
-                       last=terminated or truncated)
+                       last=terminated or truncated, u=u, next_u=u_next)
             step += 1
             stats.steps += 1
             stats.base_steps += int(not learner_acted)
@@ -176,8 +180,9 @@ def learn(env, eval_env, base, make_agent, switch, cfg: RunConfig | None = None,
                     save_run(ckpt, fingerprint, step, episode, records, stats, agent, buffer, wall())
                     next_checkpoint = (step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
                 s, a_b = start_episode(env, base, switch, episode_seed(cfg.seed, 0, episode))
+                u = uncertainty(s)
             else:
-                s, a_b = s_next, a_b_next
+                s, a_b, u = s_next, a_b_next, u_next
             bar.update()
         if not records or records[-1]["step"] != step:
             record(step)

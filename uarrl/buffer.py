@@ -9,9 +9,11 @@ episode), which a sample drawn later from a replayed ``s'`` alone could not have
 time-out it is one extra sample at the final ``s'`` before the episode resets. After a success
 ``terminated`` is 1 and the target ignores ``a'_b``. ``last`` marks the transition that ended its
 episode, by success or time-out (``terminated`` is only whether the target bootstraps there).
+``u`` and ``next_u`` are the base policy's uncertainty U (Eq. 3) at s and s', stored for updates of the
+gated policy (SACConfig.gated_target / gated_actor compare them with tau now); 0 where not measured.
 
 With ``n_step`` > 1 a sample starting at row t sums the rewards of rows t ... t+m-1, m <= n,
-stopping early at the end of its episode or at the newest row, and takes s', a'_b and
+stopping early at the end of its episode or at the newest row, and takes s', a'_b, U(s') and
 ``terminated`` of row t+m-1 (the n-step target of IBRL, RLPD and Rainbow).
 """
 
@@ -20,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-FIELDS = ("obs", "a_c", "a_b", "reward", "next_obs", "next_a_b", "terminated", "last")
+FIELDS = ("obs", "a_c", "a_b", "reward", "next_obs", "next_a_b", "terminated", "last", "u", "next_u")
 
 
 class ReplayBuffer:
@@ -29,7 +31,7 @@ class ReplayBuffer:
             raise ValueError(f"ReplayBuffer: capacity must be > 0, got {capacity}")
         self.obs_dim, self.act_dim, self.capacity = obs_dim, act_dim, int(capacity)
         shapes = {"obs": obs_dim, "a_c": act_dim, "a_b": act_dim, "next_obs": obs_dim,
-                  "next_a_b": act_dim, "reward": None, "terminated": None, "last": None}
+                  "next_a_b": act_dim, "reward": None, "terminated": None, "last": None, "u": None, "next_u": None}
         self.data = {k: np.zeros((self.capacity,) + ((n,) if n else ()), np.float32)
                      for k, n in shapes.items()}
         self.ptr = 0
@@ -39,11 +41,11 @@ class ReplayBuffer:
     def __len__(self) -> int:
         return self.size
 
-    def add(self, obs, a_c, a_b, reward, next_obs, next_a_b, terminated, last=None) -> None:
+    def add(self, obs, a_c, a_b, reward, next_obs, next_a_b, terminated, last=None, u=0.0, next_u=0.0) -> None:
         """One transition; ``last`` (default: ``terminated``) says it ended its episode."""
         row = dict(obs=obs, a_c=a_c, a_b=a_b, reward=reward, next_obs=next_obs,
                    next_a_b=next_a_b, terminated=float(terminated),
-                   last=float(terminated if last is None else last))
+                   last=float(terminated if last is None else last), u=u, next_u=next_u)
         for key, value in row.items():
             value = np.asarray(value, dtype=np.float32)
             expected = self.data[key].shape[1:]
@@ -70,8 +72,8 @@ class ReplayBuffer:
         summed = np.arange(n_step) < n[:, None]
         reward = (self.data["reward"][rows] * gamma ** np.arange(n_step) * summed).sum(axis=1)
         end = rows[np.arange(batch_size), n - 1]
-        batch = {k: self.data[k][idx] for k in ("obs", "a_c", "a_b")}
-        batch.update({k: self.data[k][end] for k in ("next_obs", "next_a_b", "terminated", "last")})
+        batch = {k: self.data[k][idx] for k in ("obs", "a_c", "a_b", "u")}
+        batch.update({k: self.data[k][end] for k in ("next_obs", "next_a_b", "terminated", "last", "next_u")})
         batch.update(reward=reward.astype(np.float32), n=n.astype(np.float32))
         return {k: torch.as_tensor(v, device=device) for k, v in batch.items()}
 

@@ -35,20 +35,26 @@ class UncertaintyGate:
             raise ValueError("UncertaintyGate: uncertainty is NaN")
         return not bool(u[0] < self.schedule(step))  # Eq. 5: base only if U(s) < tau
 
+    def uncertainty(self, obs: np.ndarray) -> float:
+        """U(s) of one state, stored with each transition for gated updates (SACConfig.gated_target /
+        gated_actor); 0 without a metric, where the residual acts everywhere. The metric must be a function of
+        the state alone (distance to data): an ensemble's variance draws its members' samples in their
+        recurrent context, which a second query per step would advance."""
+        if self.metric is None:
+            return 0.0
+        if not isinstance(self.metric, DistanceToData):
+            raise ValueError(f"UncertaintyGate: gated updates need a metric of the state alone (DistanceToData), "
+                             f"got {type(self.metric).__name__}")
+        return float(np.asarray(self.metric(obs[None]))[0])
+
     def replayed(self, batch: dict[str, torch.Tensor], step: int) -> dict[str, torch.Tensor]:
         """Eq. 5 on a replayed batch at tau(step): ``acts`` and ``next_acts``, 1.0 where the residual would act
-        now at s and at s' (SACConfig.gated_target / gated_actor). The metric must be a function of the state
-        alone (distance to data); an ensemble's variance needs its members' samples and recurrent context."""
+        now at s and at s', from the U stored with each transition."""
         if self.metric is None:
-            ones = torch.ones_like(batch["reward"])
+            ones = torch.ones_like(batch["u"])
             return {"acts": ones, "next_acts": ones}
-        if not isinstance(self.metric, DistanceToData):
-            raise ValueError(f"UncertaintyGate.replayed: gated updates need a metric of the state alone "
-                             f"(DistanceToData), got {type(self.metric).__name__}")
-        states = torch.cat([batch["obs"], batch["next_obs"]]).cpu().numpy()
-        acts = torch.as_tensor(self.metric(states) >= self.schedule(step), dtype=torch.float32,
-                               device=batch["obs"].device)
-        return {"acts": acts[: len(states) // 2], "next_acts": acts[len(states) // 2:]}
+        tau = self.schedule(step)
+        return {"acts": (batch["u"] >= tau).float(), "next_acts": (batch["next_u"] >= tau).float()}
 
     def describe(self, step: int) -> dict[str, float]:
         return {"tau": float(self.schedule(step))}
