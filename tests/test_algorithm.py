@@ -111,9 +111,9 @@ def stored(monkeypatch):
     rows = []
     original = ReplayBuffer.add
 
-    def spy(self, obs, a_c, a_b, reward, next_obs, next_a_b, terminated, last=None):
+    def spy(self, obs, a_c, a_b, reward, next_obs, next_a_b, terminated, **kw):
         rows.append((reward, terminated))
-        original(self, obs, a_c, a_b, reward, next_obs, next_a_b, terminated, last)
+        original(self, obs, a_c, a_b, reward, next_obs, next_a_b, terminated, **kw)
 
     monkeypatch.setattr(ReplayBuffer, "add", spy)
     return rows

@@ -81,8 +81,9 @@ def critic_vs_return(checkpoint: str | Path, window: int = 10_000) -> pd.DataFra
     residual's mean |a_r| per dimension (exploration noise excluded: what an evaluation executes),
     ``bias_a_r``, the part of it a constant offset explains (|mean over the window's states of a_r| per
     dimension, averaged over dimensions: equal to ``mean_a_r`` for a drift, near 0 for a residual that
-    varies with the state), and the critic at the base action and at the one that residual makes, ``Q_base`` and ``Q_mean``: an
-    actor far from 0 on a critic that scores both alike follows the critic's errors.
+    varies with the state), and the critic at the base action and at the one that residual makes,
+    ``Q_base`` and ``Q_mean``: an actor far from 0 on a critic that scores both alike follows the
+    critic's errors.
     """
     state = load_checkpoint(checkpoint, expected_kind="ResidualRun")
     if state["fingerprint"]["agent"] != "ResidualSAC":
