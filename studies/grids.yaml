@@ -300,3 +300,23 @@ h16-gated:
   checkpoint_every: 2000
   settings:
     gated: {sac: {gated_target: true, gated_actor: true}}
+h17-authors-all:
+  about: >-
+    Hypotheses 3 and 4 together, as the authors' code runs them: their update recipe (8 critic and 2 actor
+    updates per env step, 10 critics with the target's minimum over a random 2, a 10k-step critic-only burn-in,
+    no entropy term in the target), their networks (tanh, actor dropout 0.5, learning rates warmed up over 2000
+    updates, the actor on the mean of the critics, the std clipped to [1e-5, 5]) and the std learned, at their
+    Can script's batch of 64. h7 ran the recipe with the noise fixed at 0.1 (h1's screen), which held ours at its
+    base with a residual of 0.001: nothing explored. Here nothing of the authors' is left out but their episode
+    ends (a bug; h14 ran them).
+  base: lift-gmm
+  methods: [ours-distance]
+  seeds: [0, 1]
+  total_steps: 60000
+  eval_every: 5000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    authors-all-b64: {sac: {utd_ratio: 8, actor_every: 4, num_critics: 10, critic_subset: 2, critic_burn_in: 10000,
+                            backup_entropy: false, batch_size: 64, activation: tanh, actor_dropout: 0.5,
+                            lr_warmup: 2000, actor_q: mean, log_std_bounds: [-11.512925, 1.609438]}}
