@@ -320,3 +320,20 @@ h17-authors-all:
     authors-all-b64: {sac: {utd_ratio: 8, actor_every: 4, num_critics: 10, critic_subset: 2, critic_burn_in: 10000,
                             backup_entropy: false, batch_size: 64, activation: tanh, actor_dropout: 0.5,
                             lr_warmup: 2000, actor_q: mean, log_std_bounds: [-11.512925, 1.609438]}}
+h18-bound-learned:
+  about: >-
+    The fallback question from the other side: h12 fixed the noise (std 0.1, no entropy term) and its residual
+    shrank to nothing under bounds of 0.3 and 0.5, holding the base and learning nothing; Policy Decorator's
+    bound of 0.1 learned with the paper's learner, its std learned (results/paper/lift_long_bounded/). Here the
+    paper's learner, the std learned and the entropy term in the target, under bounds of 0.3 and 0.5: how large a
+    bound still lets the exploring residual dip and come back?
+  base: lift-gmm
+  methods: [ours-distance]
+  seeds: [0, 1]
+  total_steps: 200000
+  eval_every: 10000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    scale0.3: {sac: {residual_scale: 0.3}}
+    scale0.5: {sac: {residual_scale: 0.5}}
