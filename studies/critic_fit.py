@@ -104,9 +104,9 @@ def _stored(data: dict[str, np.ndarray], cfg: SACConfig) -> ReplayBuffer:
     buffer = ReplayBuffer(data["obs"].shape[1], data["a_c"].shape[1], len(data["obs"]))
     success = data["terminated"] > 0
     terminal = terminal_flag(success, (data["last"] > 0) & ~success, cfg)
-    for key in buffer.data:  # rows collected before U was stored lack u, next_u (0: not measured)
-        if key == "terminated" or key in data:
-            buffer.data[key][:] = terminal if key == "terminated" else data[key]
+    for key in buffer.data.keys() & data.keys():  # rows collected before U was stored lack u, next_u (0)
+        buffer.data[key][:] = data[key]
+    buffer.data["terminated"][:] = terminal
     buffer.size, buffer.ptr = len(data["obs"]), 0
     return buffer
 
