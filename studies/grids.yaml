@@ -337,3 +337,18 @@ h18-bound-learned:
   settings:
     scale0.3: {sac: {residual_scale: 0.3}}
     scale0.5: {sac: {residual_scale: 0.5}}
+h19-bound-between:
+  about: >-
+    Between the bound that learned and those that fell, the std learned: Policy Decorator's 0.1 on the paper's
+    learner dipped to 0.35 and came back to 0.80-0.95 by 2e5 (results/paper/lift_long_bounded/), while 0.3 and 0.5
+    (h18) fell as the unbounded residual does, once its entropy reached the target and it committed ~0.6 per
+    dimension. A bound of 0.2: where between does the committed residual stop breaking what the critic must learn from?
+  base: lift-gmm
+  methods: [ours-distance]
+  seeds: [0, 1]
+  total_steps: 200000
+  eval_every: 10000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    scale0.2: {sac: {residual_scale: 0.2}}
