@@ -329,7 +329,7 @@ stages:
             cache: false
 
   study_summaries:  # a learner study's table and figure, redrawn from its records in git (studies/run_study.py)
-    foreach: [h1-noise, h4-recipe, h5-additions, h6-ours, h7-full-recipe, h8-demos, h10-mean-target, h11-mean-explore, h12-bound, h13-normalized, h14-authors-ends, h15-authors-networks, h16-gated, h17-authors-all, h18-bound-learned]  # the grids whose records are in git (and study_table's deps below)
+    foreach: [h1-noise, h4-recipe, h5-additions, h6-ours, h7-full-recipe, h8-demos, h10-mean-target, h11-mean-explore, h12-bound, h13-normalized, h14-authors-ends, h15-authors-networks, h16-gated, h17-authors-all, h18-bound-learned, h19-bound-between]  # the grids whose records are in git (and study_table's deps below)
     do:
       cmd: python studies/summarize.py ${item}
       deps:
@@ -365,6 +365,7 @@ stages:
       - results/paper/studies/h16-gated/summary.csv
       - results/paper/studies/h17-authors-all/summary.csv
       - results/paper/studies/h18-bound-learned/summary.csv
+      - results/paper/studies/h19-bound-between/summary.csv
     outs:
       - docs/study_results.md:
           cache: false
