@@ -329,7 +329,7 @@ stages:
             cache: false
 
   study_summaries:  # a learner study's table and figure, redrawn from its records in git (studies/run_study.py)
-    foreach: [h1-noise, h4-recipe, h5-additions, h6-ours, h7-full-recipe, h8-demos, h10-mean-target, h11-mean-explore, h12-bound, h13-normalized, h14-authors-ends, h15-authors-networks, h16-gated, h17-authors-all, h18-bound-learned, h19-bound-between]  # the grids whose records are in git (and study_table's deps below)
+    foreach: [h1-noise, h4-recipe, h5-additions, h6-ours, h7-full-recipe, h8-demos, h10-mean-target, h11-mean-explore, h12-bound, h13-normalized, h14-authors-ends, h15-authors-networks, h16-gated, h17-authors-all, h18-bound-learned, h19-bound-between]  # the grids whose records are in git (tests/test_notebooks.py checks)
     do:
       cmd: python studies/summarize.py ${item}
       deps:
@@ -350,22 +350,7 @@ stages:
     cmd: python studies/probe_table.py
     deps:
       - studies/probe_table.py
-      - results/paper/studies/h1-noise/summary.csv
-      - results/paper/studies/h4-recipe/summary.csv
-      - results/paper/studies/h5-additions/summary.csv
-      - results/paper/studies/h6-ours/summary.csv
-      - results/paper/studies/h7-full-recipe/summary.csv
-      - results/paper/studies/h8-demos/summary.csv
-      - results/paper/studies/h10-mean-target/summary.csv
-      - results/paper/studies/h11-mean-explore/summary.csv
-      - results/paper/studies/h12-bound/summary.csv
-      - results/paper/studies/h13-normalized/summary.csv
-      - results/paper/studies/h14-authors-ends/summary.csv
-      - results/paper/studies/h15-authors-networks/summary.csv
-      - results/paper/studies/h16-gated/summary.csv
-      - results/paper/studies/h17-authors-all/summary.csv
-      - results/paper/studies/h18-bound-learned/summary.csv
-      - results/paper/studies/h19-bound-between/summary.csv
+      - results/paper/studies  # every grid's summary.csv, study_summaries' outputs: a new grid is listed only there
     outs:
       - docs/study_results.md:
           cache: false

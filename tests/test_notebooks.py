@@ -212,6 +212,15 @@ def test_the_claims_stage_depends_on_every_record_its_comparisons_read():
     assert {f"results/${{profile}}/runs/{cell}" for cell in drawn} <= deps
 
 
+def test_every_study_with_records_in_git_has_its_summary_stage():
+    """A grid whose records are committed but missing from study_summaries' list would be left out of the probe
+    table (docs/study_results.md), which reads every summary.csv under the folder its stage depends on."""
+    stages = pipeline_stages()
+    recorded = {p.parent.name for p in (ROOT / "results/paper/studies").glob("*/records")}
+    assert recorded and set(stages["study_summaries"]["foreach"]) == recorded
+    assert "results/paper/studies" in stages["study_table"]["deps"]
+
+
 def test_every_cell_is_named_by_its_base_method_and_condition():
     """The stage name runs@<cell> and the records' folder are the cell's name: it must say what runs there. No
     cell is in both pipelines."""
