@@ -352,3 +352,18 @@ h19-bound-between:
   checkpoint_every: 2000
   settings:
     scale0.2: {sac: {residual_scale: 0.2}}
+h20-bound-confirm:
+  about: >-
+    The one configuration that has learned, on the base h18 and h19 ran on: the paper's learner (the std learned,
+    the entropy term in the target) under Policy Decorator's bound a_b + 0.1 a_r, 5 seeds x 2e5 (the issue's Lift
+    targets). results/paper/lift_long_bounded/ ran it on an earlier base (3 seeds, last three 0.78-0.93); here the
+    bounds 0.1, 0.2 (h19), 0.3 and 0.5 (h18) share one base.
+  base: lift-gmm
+  methods: [ours-distance]
+  seeds: [0, 1, 2, 3, 4]
+  total_steps: 200000
+  eval_every: 10000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    scale0.1: {sac: {residual_scale: 0.1}}
