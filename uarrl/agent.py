@@ -67,7 +67,9 @@ class SACConfig:
     # value before any success) instead of the default initialisation's offset of a few tenths
     zero_init_critic: bool = False
     critic_input: str = "combined"
-    residual_scale: float = 1.0  # Policy Decorator's bound alpha on the residual (ours: 1)
+    # Policy Decorator's bound alpha on the residual (ours: 1, the paper's). On Lift here only 0.1, with the rest at
+    # these defaults, has learned; unbounded, no learner setting tried has (docs/studies.md, the verdict table)
+    residual_scale: float = 1.0
     backup_entropy: bool = True  # keep the -alpha log pi term of Eq. 9 (the authors drop it)
     # clip Eq. 9's target to the returns' range, e.g. (0, 1) for a sparse success reward that ends
     # the episode (an addition, not the paper's: a critic cannot then promise more than a success)
