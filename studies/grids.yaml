@@ -367,3 +367,17 @@ h20-bound-confirm:
   checkpoint_every: 2000
   settings:
     scale0.1: {sac: {residual_scale: 0.1}}
+h21-rpl-bounded:
+  about: >-
+    RPL beside h20: the same learner and bound (a_b + 0.1 a_r, the std learned) on the same base, 3 of h20's seeds,
+    the residual acting at every step. The issue's Lift target asks ours' lowest mean-over-seeds evaluation to lie
+    above RPL's; results/paper/lift_long_bounded/ has the pair on an earlier base.
+  base: lift-gmm
+  methods: [rpl]
+  seeds: [0, 1, 2]
+  total_steps: 200000
+  eval_every: 10000
+  eval_episodes: 20
+  checkpoint_every: 2000
+  settings:
+    scale0.1: {sac: {residual_scale: 0.1}}
