@@ -25,6 +25,17 @@ def test_steps_to_target_and_summary(tmp_path):
     assert (row["final_min"], row["final_max"]) == (0.9, 1.0)
 
 
+
+def test_the_base_alone_at_step_0_does_not_reach_the_target(tmp_path):
+    """Step 0 evaluates the base before any update: 0.95 there over 20 episodes is the base's, not learned."""
+    write_cell(tmp_path, "a", [[0.95, 0.6, 1.0, 0.9], [1.0, 0.5, 0.6, 0.7]])
+    frame = load_cells(tmp_path, ["a"])
+    runs = steps_to_target(frame, 0.95)
+    assert runs["steps_to_target"].iloc[0] == 200 and np.isnan(runs["steps_to_target"].iloc[1])
+    assert runs["start_success"].tolist() == [0.95, 1.0]
+    assert summarize(frame, 0.95).iloc[0]["seeds_reaching_0.95"] == 1
+
+
 def test_summary_of_the_kitchen_score(tmp_path):
     write_cell(tmp_path, "k", [[0.1, 0.2], [0.3, 0.4]])
     frame = load_cells(tmp_path, ["k"])

@@ -375,6 +375,9 @@ def test_a_study_summary_counts_steps_to_target_last_three_and_lowest(tmp_path):
     assert (row["lowest"], row["lowest_mean"]) == (pytest.approx(0.2), pytest.approx(0.35))
     assert (row["entropy_10k"], row["entropy_30k"], row["abs_a_r_30k"]) == (4.5, 2.5, 0.3)
     assert np.isnan(row["last_Q_success"])  # no critic file: not made up
+    seed1 = tmp_path / "c" / "c_s1.csv"  # the base alone at 0.96 on step 0 has not reached the target
+    pd.read_csv(seed1).assign(success_rate=[0.96, 0.5, 0.8, 0.9, 0.7]).to_csv(seed1, index=False)
+    assert summarize_study(tmp_path).iloc[0]["seeds_at_target"] == 1
 
 
 def test_the_study_grids_load_and_build_their_runs():

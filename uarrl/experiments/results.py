@@ -101,17 +101,23 @@ def load_cells(runs_dir: str | Path, cells: list[str]) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
+def at_target(run: pd.DataFrame, target: float, y: str = "success_rate") -> pd.DataFrame:
+    """The evaluations of one run (sorted by step) with ``y`` >= target after step 0. The evaluation at step 0 is the
+    base policy's before any update: a base that scores 0.95 over 20 episodes there has not learned it."""
+    return run[(run["step"] > 0) & (run[y] >= target)]
+
+
 def steps_to_target(frame: pd.DataFrame, target: float, y: str = "success_rate") -> pd.DataFrame:
-    """Per run of ``frame`` (from :func:`load_cells`): the first evaluated step with ``y`` >= target (NaN if never),
-    its wall minutes, ``y`` at step 0, at its lowest (a residual's early dip shows there) and at the end, and the
-    budget. ``y`` is a record column: ``success_rate``, or ``score`` (Franka Kitchen's normalized reward); the
+    """Per run of ``frame`` (from :func:`load_cells`): the first evaluated step after 0 with ``y`` >= target (NaN if
+    never; :func:`at_target`), its wall minutes, ``y`` at step 0, at its lowest (a residual's early dip shows there)
+    and at the end, and the budget. ``y`` is a record column: ``success_rate``, or ``score`` (Franka Kitchen's normalized reward); the
     columns are named by :func:`measure` (``start_success``, ``lowest_success``, ``final_success``, or ``..._score``)."""
     name = measure(y)
     if y not in frame.columns:
         raise ValueError(f"the run records have no {y!r} column (only Franka Kitchen runs record 'score')")
     rows = []
     for run_id, run in frame.sort_values("step").groupby("run_id", sort=True):
-        hit = run[run[y] >= target]
+        hit = at_target(run, target, y)
         rows.append({"cell": run["cell"].iloc[0],
                      "seed": int(run["seed"].iloc[0]),
                      "steps_to_target": int(hit["step"].iloc[0]) if len(hit) else np.nan,

@@ -24,7 +24,7 @@ import yaml
 
 from uarrl.agent import ResidualSAC, SACConfig
 from uarrl.buffer import returns_to_go
-from uarrl.experiments.results import read_run
+from uarrl.experiments.results import at_target, read_run
 from uarrl.experiments.runs import RunSpec, cell_specs
 from uarrl.io import load_checkpoint
 
@@ -140,7 +140,7 @@ def record_paths(runs_dir: str | Path) -> list[Path]:
 
 
 def summarize_study(runs_dir: str | Path) -> pd.DataFrame:
-    """One row per cell (method x setting) of a study's records: seeds, budget, the first step
+    """One row per cell (method x setting) of a study's records: seeds, budget, the first step after 0
     each seed reached :data:`TARGET` (``seeds_at_target`` of them; the mean step among those),
     the mean over seeds of each seed's last three evaluations and of its lowest, the lowest
     single evaluation, the residual's entropy and mean |a_r| at :data:`AT_STEPS`, and the critic
@@ -153,8 +153,7 @@ def summarize_study(runs_dir: str | Path) -> pd.DataFrame:
     for cell_dir in sorted({p.parent for p in paths}):
         runs = [read_run(p).sort_values("step") for p in paths if p.parent == cell_dir]
         spec = json.loads(sorted(cell_dir.glob("*_s*.json"))[0].read_text())
-        reached = [int(r.loc[r["success_rate"] >= TARGET, "step"].iloc[0]) for r in runs
-                   if (r["success_rate"] >= TARGET).any()]
+        reached = [int(hit["step"].iloc[0]) for hit in (at_target(r, TARGET) for r in runs) if len(hit)]
         row = {"cell": cell_dir.name, "method": spec["method"], "setting": spec["condition"],
                "sac": json.dumps(spec["sac"], sort_keys=True), "seeds": len(runs),
                "budget_steps": int(min(r["step"].iloc[-1] for r in runs)),
