@@ -13,9 +13,10 @@ FIGURES = yaml.safe_load((ROOT / "params/paper_figures.yaml").read_text())
 
 
 def test_the_stage_redraws_every_figure_and_its_table_from_the_records(tmp_path):
-    for folder in ("lift_long_bounded", "lift_baselines_short", "can_baselines_short", "critic_long",
-                   "kitchen_complete_short", "kitchen_partial_short", "kitchen_mixed_short", "base_policies"):
-        shutil.copytree(ROOT / "results/paper" / folder, tmp_path / "results/paper" / folder)
+    deps = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["paper_figures"]["deps"]
+    for dep in (d for d in deps if d.startswith("results/")):  # the records the stage says it reads, only those
+        (tmp_path / dep).parent.mkdir(parents=True, exist_ok=True)
+        (shutil.copytree if (ROOT / dep).is_dir() else shutil.copy2)(ROOT / dep, tmp_path / dep)
     sh(sys.executable, str(ROOT / "scripts/paper_figures.py"), "--root", str(tmp_path), cwd=ROOT)
     for name, figure in FIGURES.items():
         for ext in ("png", "pdf"):

@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 from uarrl.experiments.results import REQUIRED, compare_at, load_cells, step_label, steps_to_target, summarize, write_rows
-from uarrl.plotting import budget_label, learning_curves, save_figure, stamp
+from uarrl.plotting import budget_label, learning_curves, panel_figure, save_figure, stamp
 
 from helpers import write_cell
 
@@ -113,3 +113,14 @@ def test_compare_at_the_common_evaluations(tmp_path):
     with pytest.raises(ValueError, match=r"cells \['a', 'b'\] have no evaluation at steps \[200\]"):
         compare_at(frame[frame["step"] < 200], [200])
     assert [step_label(s) for s in (0, 5000, 15000, 300000)] == ["0", "5e3", "1.5e4", "3e5"]
+
+
+def test_a_label_keeps_its_colour_in_every_panel(tmp_path):
+    """RPL second in one panel and first in the next is still RPL's colour (Can's panels list different methods)."""
+    write_cell(tmp_path, "a", [[0.1, 0.2], [0.2, 0.3]])
+    write_cell(tmp_path, "b", [[0.5, 0.6], [0.4, 0.5]])
+    write_cell(tmp_path, "c", [[0.7, 0.8], [0.9, 0.8]])
+    frame = load_cells(tmp_path, ["a", "b", "c"])
+    fig = panel_figure(frame, {"GMM": {"ours": "a", "RPL": "b"}, "diffusion": {"RPL": "c"}}, "smoke")
+    colours = [{label: handle.get_color() for handle, label in zip(*ax.get_legend_handles_labels())} for ax in fig.axes]
+    assert colours[0]["RPL"] == colours[1]["RPL"] != colours[0]["ours"]

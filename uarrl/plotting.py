@@ -13,10 +13,11 @@ from uarrl.io import atomic_path
 
 
 def learning_curves(ax, frame: pd.DataFrame, y: str = "success_rate", hue: str = "label",
-                    ylabel: str = "success rate", title: str | None = None, hue_order: list | None = None) -> None:
+                    ylabel: str = "success rate", title: str | None = None, hue_order: list | None = None,
+                    palette: dict | None = None) -> None:
     """Mean over seeds of ``y`` vs env steps, one line per ``hue``, with a bootstrap 95% band."""
-    sns.lineplot(data=frame, x="step", y=y, hue=hue, hue_order=hue_order, errorbar=("ci", 95), seed=0,
-                 marker="o", markersize=4, ax=ax)
+    sns.lineplot(data=frame, x="step", y=y, hue=hue, hue_order=hue_order, palette=palette, errorbar=("ci", 95),
+                 seed=0, marker="o", markersize=4, ax=ax)
     ax.set_xlabel("environment steps")
     ax.set_ylabel(ylabel)
     if y in ("success_rate", "base_action_fraction", "score"):
@@ -31,14 +32,16 @@ def panel_figure(frame: pd.DataFrame, panels: dict[str, dict[str, str]], profile
     """One panel per ``{title: {curve label: cell}}`` of run records ``frame`` (with ``cell``).
 
     Curves are selected by cell, so one label (say "RPL") may name a different cell in each
-    panel; a label keeps its colour across panels when the panels list their curves in the
-    same order. The figure is stamped with the profile and budget.
+    panel; a label keeps its colour in every panel (colours go to labels in their first order).
+    The figure is stamped with the profile and budget.
     """
+    labels = list(dict.fromkeys(label for curves in panels.values() for label in curves))
+    palette = dict(zip(labels, sns.color_palette(n_colors=len(labels))))
     fig, axes = plt.subplots(1, len(panels), figsize=(panel_width * len(panels), 3.8), squeeze=False)
     for ax, (title, curves) in zip(axes[0], panels.items()):
         label_of = {cell: label for label, cell in curves.items()}
         learning_curves(ax, frame[frame["cell"].isin(label_of)].assign(label=lambda f: f["cell"].map(label_of)),
-                        y=y, ylabel=ylabel, title=title, hue_order=list(curves))
+                        y=y, ylabel=ylabel, title=title, hue_order=list(curves), palette=palette)
         ax.legend(title=legend_title, fontsize=7)
     stamp(fig, profile, frame)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
