@@ -245,6 +245,10 @@ stages:
       - results/paper/kitchen_complete_short
       - results/paper/kitchen_partial_short
       - results/paper/kitchen_mixed_short
+      - results/paper/studies/h12-bound/records  # the bound sweep (lift_bound_sweep)
+      - results/paper/studies/h18-bound-learned/records
+      - results/paper/studies/h19-bound-between/records
+      - results/paper/studies/h20-bound-confirm/records
       - uarrl/experiments/base_policies.py  # the paper's base levels
       - results/paper/base_policies/lift-gmm.json
       - results/paper/base_policies/kitchen-complete-diffusion.json
@@ -301,6 +305,14 @@ stages:
           cache: false
       - docs/results/kitchen_ablation_short.md:
           cache: false
+      - figures/paper/lift_bound_sweep.png:
+          cache: false
+      - figures/paper/lift_bound_sweep.pdf:
+          cache: false
+      - results/paper/lift_bound_sweep.csv:
+          cache: false
+      - docs/results/lift_bound_sweep.md:
+          cache: false
 
   sensitivity_figure:  # the base policy under a fixed residual (studies/residual_sensitivity.py), from its CSV
     cmd: python studies/residual_sensitivity.py --plot-only
@@ -329,7 +341,7 @@ stages:
             cache: false
 
   study_summaries:  # a learner study's table and figure, redrawn from its records in git (studies/run_study.py)
-    foreach: [h1-noise, h4-recipe, h5-additions, h6-ours, h7-full-recipe, h8-demos, h10-mean-target, h11-mean-explore, h12-bound, h13-normalized, h14-authors-ends, h15-authors-networks, h16-gated, h17-authors-all, h18-bound-learned, h19-bound-between]  # the grids whose records are in git (tests/test_notebooks.py checks)
+    foreach: [h1-noise, h4-recipe, h5-additions, h6-ours, h7-full-recipe, h8-demos, h10-mean-target, h11-mean-explore, h12-bound, h13-normalized, h14-authors-ends, h15-authors-networks, h16-gated, h17-authors-all, h18-bound-learned, h19-bound-between, h20-bound-confirm]  # the grids whose records are in git (tests/test_notebooks.py checks)
     do:
       cmd: python studies/summarize.py ${item}
       deps:

@@ -97,3 +97,19 @@ kitchen_ablation_short:
   ylabel: normalized reward
   base_policies: {"Kitchen Partial": kitchen-partial-diffusion, "Kitchen Mixed": kitchen-mixed-diffusion}
   table: {kind: summarize, target: 0.95, path: results/paper/kitchen_ablation_short.csv}
+lift_bound_sweep:
+  about: >-
+    Lift, GMM base: ours under a bound on its residual, a_c = a_b + alpha a_r, the paper's learner otherwise, on one base (the learner studies h12, h18, h19, h20; docs/studies.md). With the std learned, alpha 0.1 dips to 0.35-0.40 and comes back (h20's two seeds: last three evaluations 0.90 and 0.68 at 2e5, 0.95 first reached at 1.9e5 by one); 0.2, 0.3 and 0.5 fall as the unbounded residual does (h19, alpha 0.2, was recorded to 7e4 only). With the noise fixed at 0.1 (before the bound) and no entropy term, 0.3 and 0.5 hold the base, touching 0.95 once at 1.9e5, while their residual shrinks to nothing.
+  panels:
+    "the std learned":
+      alpha 0.1: ["results/paper/studies/h20-bound-confirm/records/*_scale0.1/lift-gmm_*_s?.csv"]
+      alpha 0.2: ["results/paper/studies/h19-bound-between/records/*_scale0.2/lift-gmm_*_s?.csv"]
+      alpha 0.3: ["results/paper/studies/h18-bound-learned/records/*_scale0.3/lift-gmm_*_s?.csv"]
+      alpha 0.5: ["results/paper/studies/h18-bound-learned/records/*_scale0.5/lift-gmm_*_s?.csv"]
+    "the noise fixed at 0.1":
+      alpha 0.3: ["results/paper/studies/h12-bound/records/*_scale0.3-std0.1-fixed-noent/lift-gmm_*_s?.csv"]
+      alpha 0.5: ["results/paper/studies/h12-bound/records/*_scale0.5-std0.1-fixed-noent/lift-gmm_*_s?.csv"]
+  target: 0.95
+  legend_title: a_b + alpha a_r
+  panel_width: 6
+  table: {kind: summarize, target: 0.95, path: results/paper/lift_bound_sweep.csv}
