@@ -394,7 +394,7 @@ h22-critic-bounded-gmm:
   eval_every: 10000
   eval_episodes: 20
   checkpoint_every: 2000
-  settings:
+  settings: &critic_bounded
     combined-scale0.1: {sac: {residual_scale: 0.1}}
     residual-scale0.1: {sac: {residual_scale: 0.1, critic_input: residual}}
 h23-critic-bounded-mlp:
@@ -408,6 +408,4 @@ h23-critic-bounded-mlp:
   eval_every: 10000
   eval_episodes: 20
   checkpoint_every: 2000
-  settings:
-    combined-scale0.1: {sac: {residual_scale: 0.1}}
-    residual-scale0.1: {sac: {residual_scale: 0.1, critic_input: residual}}
+  settings: *critic_bounded  # h22's
