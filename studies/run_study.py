@@ -8,8 +8,9 @@ The runs use the paper profile's demonstrations, base policy and calibration und
 settings (decay rate, the baselines'), two side by side on one thread each. They checkpoint into
 ``runs/paper/studies/<grid>/`` and resume from there (a longer ``--steps`` continues them); each
 writes ``results/paper/studies/<grid>/records/<cell>/<run_id>.csv``, its settings as ``.json`` and the
-critic against the return as ``critic_<run_id>.csv`` (``--stopped`` writes the records so far and the critic
-of a study stopped early from its checkpoints). Then `python studies/summarize.py <grid>`.
+critic against the return as ``critic_<run_id>.csv``. While they go, each one's records so far are written
+from its checkpoint every ``--snapshot-every`` minutes (checkpoints stay on the machine); ``--stopped`` writes
+them and the critic of a study stopped early. Then `python studies/summarize.py <grid>`.
 
 A long study runs from a worktree pinned to a commit, ``PYTHONPATH=<worktree> python
 <worktree>/studies/run_study.py ... --root <checkout>``, so edits to the checkout do not reach
@@ -20,8 +21,6 @@ belongs to; ``local``: a Ray instance here), checkpointing into ``--ray-storage`
 from __future__ import annotations
 
 import argparse
-import json
-from dataclasses import asdict
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -30,9 +29,9 @@ from uarrl.agent import SACConfig  # noqa: E402
 from uarrl.experiments.layout import Layout  # noqa: E402
 from uarrl.experiments.params import load_params  # noqa: E402
 from uarrl.experiments.runs import run_experiments  # noqa: E402
-from uarrl.experiments.studies import critic_vs_return, load_grid, study_specs  # noqa: E402
-from uarrl.experiments.results import run_records  # noqa: E402
-from uarrl.io import atomic_path, load_checkpoint  # noqa: E402
+from uarrl.experiments.studies import (critic_vs_return, load_grid, records_so_far_every, study_specs,  # noqa: E402
+                                       write_records_so_far)
+from uarrl.io import atomic_path  # noqa: E402
 
 
 def main() -> None:
@@ -49,7 +48,11 @@ def main() -> None:
     parser.add_argument("--stopped", action="store_true",
                         help="run nothing: write the records so far and the critic of each run from its checkpoint "
                              "(a study stopped early; its JSON says where)")
+    parser.add_argument("--snapshot-every", type=float, default=20, metavar="MINUTES",
+                        help="while the runs go, write their records so far this often (0: only at the end)")
     args = parser.parse_args()
+    if args.snapshot_every < 0:
+        parser.error(f"--snapshot-every is minutes >= 0, got {args.snapshot_every}")
     grid = load_grid(HERE / "grids.yaml", args.grid)
     code = HERE.parent
     params = load_params(code / "params/05_residual_rl.yaml", [["profile", "paper"]], code / "params/profile.yaml")
@@ -58,33 +61,17 @@ def main() -> None:
     print(f"{len(specs)} runs of {args.grid}:", " ".join(s.run_id for s in specs), flush=True)
     if args.stopped:
         for spec in specs:
-            write_stopped(spec, layout)
+            write_records_so_far(spec, layout)
     else:
         ray = {"address": None if args.ray == "local" else args.ray, "storage": args.ray_storage}
-        run_experiments(specs, layout, workers=args.workers, device=args.device,
-                        executor="ray" if args.ray else "local", ray=ray)
+        with records_so_far_every(specs, layout, args.snapshot_every * 60):
+            run_experiments(specs, layout, workers=args.workers, device=args.device,
+                            executor="ray" if args.ray else "local", ray=ray)
     for spec in specs:
         if methods.get(spec.method).config is SACConfig:  # ResidualSAC learners, whose critic critic_vs_return reads
             with atomic_path(layout.runs / spec.cell / f"critic_{spec.run_id}.csv") as tmp:
                 critic_vs_return(layout.checkpoints / f"{spec.run_id}.pt").to_csv(tmp, index=False, float_format="%.5g")
     print(f"records in {layout.runs}; summarize with: python studies/summarize.py {args.grid}")
-
-
-def write_stopped(spec, layout: Layout) -> None:
-    """A run's records so far, from its checkpoint, as its CSV and JSON (the settings and provenance
-    it ran with, and ``stopped_at_step``), unless it finished; a later run_study continues it."""
-    frame, state = run_records(spec, layout)
-    if state.startswith("finished"):
-        return
-    fingerprint = load_checkpoint(layout.checkpoints / f"{spec.run_id}.pt", "ResidualRun")["fingerprint"]
-    learner = {k: v for k, v in fingerprint["config"].items() if k != "device"}
-    settings = {**asdict(spec), "learner": learner, "provenance": fingerprint["run"]["provenance"],
-                "stopped_at_step": int(frame["step"].max())}
-    folder = layout.runs / spec.cell
-    with atomic_path(folder / f"{spec.run_id}.csv") as tmp:
-        frame.to_csv(tmp, index=False)
-    with atomic_path(folder / f"{spec.run_id}.json") as tmp:
-        Path(tmp).write_text(json.dumps(settings, indent=2) + "\n")
 
 
 if __name__ == "__main__":  # the runs are spawned worker processes

@@ -16,7 +16,8 @@ from uarrl.experiments.layout import Layout
 from uarrl.experiments.params import load_params
 from uarrl.experiments.results import run_records
 from uarrl.experiments.runs import COLUMNS, RunSpec, calibrated_threshold, cell_specs, run_experiment, run_experiments
-from uarrl.experiments.studies import critic_vs_return, load_grid, study_specs, summarize_study
+from uarrl.experiments.studies import (critic_vs_return, load_grid, records_so_far_every, study_specs,
+                                      summarize_study, write_records_so_far)
 
 
 @pytest.fixture(scope="module")
@@ -248,6 +249,50 @@ def test_the_records_of_a_run_under_way_are_read_from_its_checkpoint(setup):
     final.to_csv(setup.runs / spec.cell / f"{spec.run_id}.csv", index=False)
     (setup.checkpoints / f"{spec.run_id}.pt").unlink()  # a stopped study's records, its checkpoint gone
     assert run_records(longer, setup)[1] == "stopped at 60 of 120 steps"
+
+
+def test_the_records_so_far_of_a_run_under_way_are_written_from_its_checkpoint(setup):
+    layout = Layout("smoke", setup.root, study="so-far")
+    spec = RunSpec(base="lift-mlp", method="rpl", total_steps=60, eval_every=20, eval_episodes=1, checkpoint_every=1,
+                   horizon=HORIZON, sac=SAC)
+    assert write_records_so_far(spec, layout) is None  # nothing saved yet
+    final = run_experiment(spec, layout, device="cpu", progress=False)
+    csv = layout.runs / spec.cell / f"{spec.run_id}.csv"
+    written = csv.read_bytes(), json.loads(csv.with_suffix(".json").read_text())
+    assert write_records_so_far(spec, layout) is None and csv.read_bytes() == written[0]  # finished: they stand
+    csv.unlink()  # as if the run were under way, its last checkpoint at step 60 (the last episode's end)
+    assert write_records_so_far(spec, layout, margin=1) is None and not csv.exists()  # its own final write is next
+    assert write_records_so_far(spec, layout) == 60
+    pd.testing.assert_frame_equal(pd.read_csv(csv), final.iloc[:3], check_dtype=False)
+    settings = json.loads(csv.with_suffix(".json").read_text())
+    assert settings.pop("stopped_at_step") == 40 and settings == written[1]  # what the run itself writes, and where
+
+
+def test_a_study_writes_its_records_so_far_while_it_goes_and_a_failed_snapshot_does_not_stop_it(setup, capsys):
+    import threading
+    import time
+
+    layout = Layout("smoke", setup.root, study="snapshots")
+    spec = RunSpec(base="lift-mlp", method="rpl", total_steps=60, eval_every=20, eval_episodes=1, checkpoint_every=1,
+                   horizon=HORIZON, sac=SAC)
+    run_experiment(spec, layout, device="cpu", progress=False)
+    longer = dataclasses.replace(spec, total_steps=120)  # continued to a longer budget: under way at step 60
+    broken = dataclasses.replace(spec, seed=1)
+    (layout.checkpoints / f"{broken.run_id}.pt").write_bytes(b"not a checkpoint")
+    json_path = (layout.runs / spec.cell / f"{spec.run_id}.json")
+    with records_so_far_every([longer], layout, 0):  # 0: no snapshots
+        time.sleep(0.2)
+    assert "stopped_at_step" not in json.loads(json_path.read_text())
+    with records_so_far_every([broken, longer], layout, 0.05):
+        deadline = time.monotonic() + 60
+        while "stopped_at_step" not in json.loads(json_path.read_text()) and time.monotonic() < deadline:
+            time.sleep(0.05)
+    assert json.loads(json_path.read_text())["stopped_at_step"] == 40
+    assert pd.read_csv(layout.runs / spec.cell / f"{spec.run_id}.csv")["step"].tolist() == [0, 20, 40]
+    out = capsys.readouterr().out
+    assert f"{broken.run_id}: records so far not written" in out
+    assert f"{longer.run_id}: records so far written (checkpoint at step 60)" in out
+    assert "records-so-far" not in {thread.name for thread in threading.enumerate()}  # stopped with the block
 
 
 def test_an_earlier_runs_records_are_not_taken_for_the_current_runs(setup, tmp_path):

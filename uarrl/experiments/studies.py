@@ -6,8 +6,10 @@ into the paper profile's). :func:`study_specs` turns it into run specs; the runs
 :func:`uarrl.experiments.runs.run_experiments` like every other run, under a
 :class:`~uarrl.experiments.layout.Layout` with ``study=<grid>``, so their records
 (``results/paper/studies/<grid>/records/<cell>/<run_id>.csv`` and ``.json``) and checkpoints stay
-apart from the pipeline's. After a run, :func:`critic_vs_return` on its checkpoint writes
-``critic_<run_id>.csv``: does the critic know what happened?
+apart from the pipeline's. A run writes its records when it ends; :func:`write_records_so_far` writes
+those of a run under way from its checkpoint (:func:`records_so_far_every` does it every so often while a
+study goes), since checkpoints stay on the machine that wrote them. After a run, :func:`critic_vs_return` on
+its checkpoint writes ``critic_<run_id>.csv``: does the critic know what happened?
 
 :func:`summarize_study` is the table a study is read by, one row per (method, setting).
 """
@@ -15,6 +17,9 @@ apart from the pipeline's. After a run, :func:`critic_vs_return` on its checkpoi
 from __future__ import annotations
 
 import json
+import threading
+from contextlib import contextmanager
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -24,8 +29,9 @@ import yaml
 
 from uarrl.agent import ResidualSAC, SACConfig
 from uarrl.buffer import returns_to_go
-from uarrl.experiments.results import at_target, read_run
-from uarrl.experiments.runs import RunSpec, cell_specs
+from uarrl.experiments.layout import Layout
+from uarrl.experiments.results import at_target, read_run, run_records
+from uarrl.experiments.runs import RunSpec, cell_specs, write_run
 from uarrl.io import load_checkpoint
 
 GRID_KEYS = {"about", "base", "methods", "seeds", "total_steps", "eval_every", "eval_episodes", "checkpoint_every",
@@ -65,6 +71,57 @@ def study_specs(grid: dict, settings: dict, seeds: list[int] | None = None, step
     cell_settings = {**settings, "conditions": conditions}
     return [spec for method in grid["methods"] for name in settings_ if not only or name in only
             for spec in cell_specs(grid["base"], method, name, cell_settings)]
+
+
+def write_records_so_far(spec: RunSpec, layout: Layout, margin: int = 0) -> int | None:
+    """Write the records of a run under way, read from its checkpoint, as its CSV and JSON (the settings and
+    provenance it runs with, and ``stopped_at_step``); a later run continues from the checkpoint and writes the
+    final ones. Returns the checkpoint's step, or None where nothing is written: the run has finished or stopped
+    (its CSV says so), has no checkpoint yet, or its checkpoint is less than ``margin`` steps from the end (its own
+    final write comes next, and a snapshot must not land after it)."""
+    try:
+        frame, state = run_records(spec, layout)
+    except FileNotFoundError:
+        return None
+    if not state.startswith("under way"):
+        return None
+    saved = load_checkpoint(layout.checkpoints / f"{spec.run_id}.pt", "ResidualRun")
+    if saved["step"] > spec.total_steps - margin:
+        return None
+    learner = {k: v for k, v in saved["fingerprint"]["config"].items() if k != "device"}
+    write_run(spec, layout, frame, {**asdict(spec), "learner": learner,
+                                    "provenance": saved["fingerprint"]["run"]["provenance"],
+                                    "stopped_at_step": int(frame["step"].max())})
+    return int(saved["step"])
+
+
+@contextmanager
+def records_so_far_every(specs: list[RunSpec], layout: Layout, seconds: float):
+    """While the block runs (a study's runs), write each run's records so far every ``seconds`` (0: never), from a
+    thread of this process: :func:`write_records_so_far`, keeping a checkpoint interval's distance from each run's
+    end. A snapshot that fails is reported and the study goes on."""
+    stop = threading.Event()
+
+    def snapshots() -> None:
+        while not stop.wait(seconds):
+            for spec in specs:
+                try:
+                    step = write_records_so_far(spec, layout, margin=spec.checkpoint_every)
+                except Exception as err:  # noqa: BLE001: a snapshot must not end hours of runs
+                    print(f"{spec.run_id}: records so far not written ({type(err).__name__}: {err})", flush=True)
+                else:
+                    if step is not None:
+                        print(f"{spec.run_id}: records so far written (checkpoint at step {step})", flush=True)
+
+    thread = threading.Thread(target=snapshots, name="records-so-far", daemon=True)
+    if seconds > 0:
+        thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        if thread.is_alive():
+            thread.join()
 
 
 def critic_vs_return(checkpoint: str | Path, window: int = 10_000) -> pd.DataFrame:
