@@ -384,8 +384,9 @@ h21-rpl-bounded:
 h22-critic-bounded-gmm:
   about: >-
     The critic ablation (the paper's Fig. 5) on the learner that learns here: RPL, the residual acting at every step,
-    under a_b + 0.1 a_r with the std learned, the combined-action critic Q(s, a_b + a_r) against the residual-action
-    critic Q(s, a_r) on the stochastic GMM base. Unbounded, both fell to ~0 within 5e3 steps
+    under a_b + 0.1 a_r with the std learned, the residual-action critic Q(s, a_r) on the stochastic GMM base, 3 seeds
+    x 1e5. Its other side, the combined-action critic Q(s, a_b + a_r), is h21's first 1e5 steps (the same settings and
+    seeds: the same numbers), so it is not run twice. Unbounded, both critics fell to ~0 within 5e3 steps
     (results/paper/critic_long/), so that ablation compared two collapses.
   base: lift-gmm
   methods: [rpl]
@@ -394,13 +395,12 @@ h22-critic-bounded-gmm:
   eval_every: 10000
   eval_episodes: 20
   checkpoint_every: 2000
-  settings: &critic_bounded
-    combined-scale0.1: {sac: {residual_scale: 0.1}}
+  settings:
     residual-scale0.1: {sac: {residual_scale: 0.1, critic_input: residual}}
 h23-critic-bounded-mlp:
   about: >-
-    h22 on the deterministic MLP base (paper/dvc.yaml's base_policies@lift-mlp), where the paper finds the two
-    critics alike: a_b is a function of s, so Q(s, a_r) loses nothing.
+    The critic ablation of h21 and h22 on the deterministic MLP base (paper/dvc.yaml's base_policies@lift-mlp), where
+    the paper finds the two critics alike: a_b is a function of s, so Q(s, a_r) loses nothing.
   base: lift-mlp
   methods: [rpl]
   seeds: [0, 1, 2]
@@ -408,4 +408,6 @@ h23-critic-bounded-mlp:
   eval_every: 10000
   eval_episodes: 20
   checkpoint_every: 2000
-  settings: *critic_bounded  # h22's
+  settings:
+    combined-scale0.1: {sac: {residual_scale: 0.1}}
+    residual-scale0.1: {sac: {residual_scale: 0.1, critic_input: residual}}

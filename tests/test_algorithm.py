@@ -47,6 +47,13 @@ def test_same_seed_gives_identical_records(base_policy, distance):
     assert outcomes(c) != outcomes(a)
 
 
+def test_a_runs_records_do_not_depend_on_its_budget(base_policy, distance):
+    # a budget's records are the first of any longer run of its seed, so a study reads a shorter run off a longer one
+    shorter, longer = (short_run(base_policy, distance, total=total) for total in (400, 600))
+    assert [r["step"] for r in longer] == [0, 200, 400, 600]
+    np.testing.assert_equal(outcomes(shorter), outcomes(longer)[:3])
+
+
 def test_resumed_run_reproduces_the_uninterrupted_run(base_policy, distance, tmp_path):
     full = short_run(base_policy, distance, total=600)
     # "interrupt" after 300 steps (mid-episode), then resume from the checkpoint to 600
