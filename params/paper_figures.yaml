@@ -99,7 +99,7 @@ kitchen_ablation_short:
   table: {kind: summarize, target: 0.95, path: results/paper/kitchen_ablation_short.csv}
 lift_bound_sweep:
   about: >-
-    Lift, GMM base: ours under a bound on its residual, a_c = a_b + alpha a_r, the paper's learner otherwise, on one base (the learner studies h12, h18, h19, h20; docs/studies.md). With the std learned, alpha 0.1 dips to 0.35-0.40 and comes back (h20's two seeds: last three evaluations 0.90 and 0.68 at 2e5, 0.95 first reached at 1.9e5 by one); 0.2, 0.3 and 0.5 fall as the unbounded residual does (h19, alpha 0.2, was recorded to 7e4 only). With the noise fixed at 0.1 (before the bound) and no entropy term, 0.3 and 0.5 hold the base, touching 0.95 once at 1.9e5, while their residual shrinks to nothing.
+    Lift, GMM base: ours under a bound on its residual, a_c = a_b + alpha a_r, the paper's learner otherwise, on one base (the learner studies h12, h18, h19, h20; docs/studies.md). With the std learned, alpha 0.1 dips to 0.35-0.45 and comes back (h20's seeds 0-3, seed 4 under way: last three evaluations 0.90, 0.68, 0.88 and 0.83 at 2e5, 0.95 first reached by two, at 1.7e5 and 1.9e5); 0.2, 0.3 and 0.5 fall as the unbounded residual does (h19, alpha 0.2, was recorded to 7e4 only). With the noise fixed at 0.1 (before the bound) and no entropy term, 0.3 and 0.5 hold the base, touching 0.95 once at 1.9e5, while their residual shrinks to nothing.
   panels:
     "the std learned":
       alpha 0.1: ["results/paper/studies/h20-bound-confirm/records/*_scale0.1/lift-gmm_*_s?.csv"]
