@@ -341,7 +341,7 @@ stages:
             cache: false
 
   study_summaries:  # a learner study's table and figure, redrawn from its records in git (studies/run_study.py)
-    foreach: [h1-noise, h4-recipe, h5-additions, h6-ours, h7-full-recipe, h8-demos, h10-mean-target, h11-mean-explore, h12-bound, h13-normalized, h14-authors-ends, h15-authors-networks, h16-gated, h17-authors-all, h18-bound-learned, h19-bound-between, h20-bound-confirm]  # the grids whose records are in git (tests/test_notebooks.py checks)
+    foreach: [h1-noise, h4-recipe, h5-additions, h6-ours, h7-full-recipe, h8-demos, h10-mean-target, h11-mean-explore, h12-bound, h13-normalized, h14-authors-ends, h15-authors-networks, h16-gated, h17-authors-all, h18-bound-learned, h19-bound-between, h20-bound-confirm, h21-rpl-bounded]  # the grids whose records are in git (tests/test_notebooks.py checks)
     do:
       cmd: python studies/summarize.py ${item}
       deps:
