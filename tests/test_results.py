@@ -17,12 +17,14 @@ def test_steps_to_target_and_summary(tmp_path):
     assert runs["steps_to_target"].iloc[0] == 200 and np.isnan(runs["steps_to_target"].iloc[1])
     assert runs["minutes_to_target"].iloc[0] == pytest.approx(2.0)
     assert runs["final_success"].tolist() == [1.0, 0.9]
+    assert runs["last3_success"].tolist() == pytest.approx([(0.9 + 0.95 + 1.0) / 3, (0.5 + 0.9 + 0.9) / 3])
     assert runs["start_success"].tolist() == [0.8, 0.7] and runs["lowest_success"].tolist() == [0.8, 0.5]
     table = summarize(frame, 0.95)
     row = table.iloc[0]
     assert row["seeds"] == 2 and row["seeds_reaching_0.95"] == 1 and row["mean_steps_to_target"] == 200
     assert row["start_success"] == pytest.approx(0.75) and row["final_success"] == pytest.approx(0.95)
     assert (row["final_min"], row["final_max"]) == (0.9, 1.0)
+    assert row["last3_success"] == pytest.approx((2.85 + 2.3) / 6) and row["last3_min"] == pytest.approx(2.3 / 3)
 
 
 
@@ -44,6 +46,7 @@ def test_summary_of_the_kitchen_score(tmp_path):
     frame["score"] = [0.25, 1.0, 0.5, 0.75]
     row = summarize(frame, 0.95, y="score").iloc[0]
     assert (row["start_score"], row["final_score"], row["seeds_reaching_0.95"]) == (0.375, 0.875, 1)
+    assert row["last3_score"] == pytest.approx(0.625)
     assert "final_success" not in row
     with pytest.raises(ValueError, match="measured by 'success_rate' or 'score'"):
         steps_to_target(frame, 0.5, y="return_mean")

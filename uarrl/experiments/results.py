@@ -109,8 +109,8 @@ def at_target(run: pd.DataFrame, target: float, y: str = "success_rate") -> pd.D
 
 def steps_to_target(frame: pd.DataFrame, target: float, y: str = "success_rate") -> pd.DataFrame:
     """Per run of ``frame`` (from :func:`load_cells`): the first evaluated step after 0 with ``y`` >= target (NaN if
-    never; :func:`at_target`), its wall minutes, ``y`` at step 0, at its lowest (a residual's early dip shows there)
-    and at the end, and the budget. ``y`` is a record column: ``success_rate``, or ``score`` (Franka Kitchen's
+    never; :func:`at_target`), its wall minutes, ``y`` at step 0, at its lowest (a residual's early dip shows there),
+    at the end and over the last three evaluations (one evaluation of 20 episodes is noisy), and the budget. ``y`` is a record column: ``success_rate``, or ``score`` (Franka Kitchen's
     normalized reward); the columns are named by :func:`measure` (``start_success``, ``lowest_success``,
     ``final_success``, or ``..._score``)."""
     name = measure(y)
@@ -126,6 +126,7 @@ def steps_to_target(frame: pd.DataFrame, target: float, y: str = "success_rate")
                      f"start_{name}": float(run[y].iloc[0]),
                      f"lowest_{name}": float(run[y].min()),
                      f"final_{name}": float(run[y].iloc[-1]),
+                     f"last3_{name}": float(run[y].iloc[-3:].mean()),
                      "budget_steps": int(run["step"].iloc[-1]),
                      "minutes": float(run["wall_s"].iloc[-1]) / 60})
     return pd.DataFrame(rows)
@@ -147,8 +148,9 @@ def cell_settings(runs_dir: str | Path, cell: str) -> dict:
 
 
 def summarize(frame: pd.DataFrame, target: float, y: str = "success_rate") -> pd.DataFrame:
-    """Per cell: seeds, budget, ``y`` at step 0 and at the end (mean, min, max over seeds),
-    how many seeds reached ``target`` and their mean steps to it (see :func:`steps_to_target`)."""
+    """Per cell: seeds, budget, ``y`` at step 0 and at the end (mean, min, max over seeds), each seed's mean over
+    its last three evaluations (mean and min over seeds), how many seeds reached ``target`` and their mean steps to
+    it (see :func:`steps_to_target`)."""
     name = measure(y)
     runs = steps_to_target(frame, target, y)
     rows = []
@@ -158,6 +160,8 @@ def summarize(frame: pd.DataFrame, target: float, y: str = "success_rate") -> pd
         rows.append({"cell": cell, "seeds": len(group), "budget_steps": int(group["budget_steps"].max()),
                      f"start_{name}": float(group[f"start_{name}"].mean()), f"final_{name}": float(final.mean()),
                      "final_min": float(final.min()), "final_max": float(final.max()),
+                     f"last3_{name}": float(group[f"last3_{name}"].mean()),
+                     "last3_min": float(group[f"last3_{name}"].min()),
                      f"seeds_reaching_{target:g}": len(reached),
                      "mean_steps_to_target": float(reached.mean()) if len(reached) else np.nan,
                      "minutes_per_run": float(group["minutes"].mean())})
