@@ -249,6 +249,7 @@ stages:
       - results/paper/studies/h18-bound-learned/records
       - results/paper/studies/h19-bound-between/records
       - results/paper/studies/h20-bound-confirm/records
+      - results/paper/studies/h21-rpl-bounded/records  # ours against RPL, bounded (lift_bounded_confirm)
       - uarrl/experiments/base_policies.py  # the paper's base levels
       - results/paper/base_policies/lift-gmm.json
       - results/paper/base_policies/kitchen-complete-diffusion.json
@@ -264,6 +265,14 @@ stages:
       - results/paper/lift_long_bounded.csv:
           cache: false
       - docs/results/lift_long_bounded.md:
+          cache: false
+      - figures/paper/lift_bounded_confirm.png:
+          cache: false
+      - figures/paper/lift_bounded_confirm.pdf:
+          cache: false
+      - results/paper/lift_bounded_confirm.csv:
+          cache: false
+      - docs/results/lift_bounded_confirm.md:
           cache: false
       - figures/paper/lift_baselines_short.png:
           cache: false

@@ -17,6 +17,17 @@ lift_long_bounded:
   base_policies: {"Lift-MH, GMM base, a_c = a_b + 0.1 a_r": lift-gmm}
   panel_width: 6
   table: {kind: steps_to_target, target: 0.95, path: results/paper/lift_long_bounded.csv}
+lift_bounded_confirm:
+  about: >-
+    Lift, GMM base, the one configuration that has learned here: ours against RPL with the residual bounded (a_b + 0.1 a_r), the paper's learner otherwise, on one base (the learner studies h20, 5 seeds, and h21, 3 of those seeds; docs/studies.md), 2e5 steps; the paper reaches ~1.0 by 2.5e5 with it unbounded. RPL's seeds 1 and 2 are under way (their records so far).
+  panels:
+    "Lift-MH, GMM base, a_c = a_b + 0.1 a_r":
+      ours (distance): ["results/paper/studies/h20-bound-confirm/records/*_scale0.1/lift-gmm_*_s?.csv"]
+      RPL: ["results/paper/studies/h21-rpl-bounded/records/*_scale0.1/lift-gmm_*_s?.csv"]
+  target: 0.95
+  base_policies: {"Lift-MH, GMM base, a_c = a_b + 0.1 a_r": lift-gmm}
+  panel_width: 6
+  table: {kind: steps_to_target, target: 0.95, path: results/paper/lift_bounded_confirm.csv}
 lift_baselines_short:
   about: >-
     Lift, GMM base, every method over its first 3e4 steps (3 seeds): ours and RPL bounded (a_b + 0.1 a_r), RPL unbounded, Policy Decorator under its own switch and with the residual always on, IBRL, IBRL-RPL.
