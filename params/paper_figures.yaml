@@ -19,7 +19,7 @@ lift_long_bounded:
   table: {kind: steps_to_target, target: 0.95, path: results/paper/lift_long_bounded.csv}
 lift_bounded_confirm:
   about: >-
-    Lift, GMM base, the one configuration that has learned here: ours against RPL with the residual bounded (a_b + 0.1 a_r), the paper's learner otherwise, on one base (the learner studies h20, 5 seeds, and h21, 3 of those seeds; docs/studies.md), 2e5 steps; the paper reaches ~1.0 by 2.5e5 with it unbounded. RPL's seeds 1 and 2 are under way (their records so far).
+    Lift, GMM base, the one configuration that has learned here: ours against RPL with the residual bounded (a_b + 0.1 a_r), the paper's learner otherwise, on one base (the learner studies h20, 5 seeds, and h21, 3 of those seeds; docs/studies.md), 2e5 steps; the paper reaches ~1.0 by 2.5e5 with it unbounded. RPL's seed 0 falls to 0.05 where ours' seeds hold 0.20-0.45 at their lowest, and ends as high (0.90 over its last three evaluations, 0.95 first at 1.9e5, as ours' seed 0); its seeds 1 and 2 are under way (their records so far).
   panels:
     "Lift-MH, GMM base, a_c = a_b + 0.1 a_r":
       ours (distance): ["results/paper/studies/h20-bound-confirm/records/*_scale0.1/lift-gmm_*_s?.csv"]
@@ -110,7 +110,7 @@ kitchen_ablation_short:
   table: {kind: summarize, target: 0.95, path: results/paper/kitchen_ablation_short.csv}
 lift_bound_sweep:
   about: >-
-    Lift, GMM base: ours under a bound on its residual, a_c = a_b + alpha a_r, the paper's learner otherwise, on one base (the learner studies h12, h18, h19, h20; docs/studies.md). With the std learned, alpha 0.1 dips to 0.35-0.45 and comes back (h20's seeds 0-3, seed 4 under way: last three evaluations 0.90, 0.68, 0.88 and 0.83 at 2e5, 0.95 first reached by two, at 1.7e5 and 1.9e5); 0.2, 0.3 and 0.5 fall as the unbounded residual does (h19, alpha 0.2, was recorded to 7e4 only). With the noise fixed at 0.1 (before the bound) and no entropy term, 0.3 and 0.5 hold the base, touching 0.95 once at 1.9e5, while their residual shrinks to nothing.
+    Lift, GMM base: ours under a bound on its residual, a_c = a_b + alpha a_r, the paper's learner otherwise, on one base (the learner studies h12, h18, h19, h20; docs/studies.md). With the std learned, alpha 0.1 dips to 0.35-0.45 and comes back (h20's 5 seeds: last three evaluations 0.90, 0.68, 0.88, 0.83 and 0.85 at 2e5, 0.95 first reached by two, at 1.7e5 and 1.9e5); 0.2, 0.3 and 0.5 fall as the unbounded residual does (h19, alpha 0.2, was recorded to 7e4 only). With the noise fixed at 0.1 (before the bound) and no entropy term, 0.3 and 0.5 hold the base, touching 0.95 once at 1.9e5, while their residual shrinks to nothing.
   panels:
     "the std learned":
       alpha 0.1: ["results/paper/studies/h20-bound-confirm/records/*_scale0.1/lift-gmm_*_s?.csv"]
