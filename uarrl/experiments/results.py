@@ -110,9 +110,9 @@ def at_target(run: pd.DataFrame, target: float, y: str = "success_rate") -> pd.D
 def steps_to_target(frame: pd.DataFrame, target: float, y: str = "success_rate") -> pd.DataFrame:
     """Per run of ``frame`` (from :func:`load_cells`): the first evaluated step after 0 with ``y`` >= target (NaN if
     never; :func:`at_target`), its wall minutes, ``y`` at step 0, at its lowest (a residual's early dip shows there),
-    at the end and over the last three evaluations (one evaluation of 20 episodes is noisy), and the budget. ``y`` is a record column: ``success_rate``, or ``score`` (Franka Kitchen's
-    normalized reward); the columns are named by :func:`measure` (``start_success``, ``lowest_success``,
-    ``final_success``, or ``..._score``)."""
+    at the end and over the last three evaluations (one evaluation of 20 episodes is noisy), and the budget. ``y`` is
+    a record column: ``success_rate``, or ``score`` (Franka Kitchen's normalized reward); the columns are named by
+    :func:`measure` (``start_success``, ``lowest_success``, ``final_success``, ``last3_success``, or ``..._score``)."""
     name = measure(y)
     if y not in frame.columns:
         raise ValueError(f"the run records have no {y!r} column (only Franka Kitchen runs record 'score')")
