@@ -20,11 +20,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.ticker import FuncFormatter  # noqa: E402
-import pandas as pd  # noqa: E402
 
 from uarrl.experiments.layout import Layout  # noqa: E402
-from uarrl.experiments.results import read_run  # noqa: E402
-from uarrl.experiments.studies import record_paths, summarize_study  # noqa: E402
+from uarrl.experiments.studies import study_records, summarize_study  # noqa: E402
 from uarrl.io import atomic_path  # noqa: E402
 from uarrl.plotting import learning_curves, save_figure, stamp  # noqa: E402
 
@@ -44,7 +42,7 @@ def main() -> None:
         sys.exit(f"summarize {args.grid}: {err}")
     with atomic_path(layout.runs.parent / "summary.csv") as tmp:
         summary.to_csv(tmp, index=False, float_format="%.4g")
-    frame = pd.concat([read_run(p).assign(cell=p.parent.name) for p in record_paths(layout.runs)], ignore_index=True)
+    frame = study_records(layout.runs)
     frame["label"] = frame["method"] + " " + frame["condition"]
     panels = [y for y in PANELS if y in frame and frame[y].notna().any()]
     fig, axes = plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 3.8), squeeze=False)

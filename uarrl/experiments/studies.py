@@ -30,7 +30,7 @@ import yaml
 from uarrl.agent import ResidualSAC, SACConfig
 from uarrl.buffer import returns_to_go
 from uarrl.experiments.layout import Layout
-from uarrl.experiments.results import at_target, read_run, run_records
+from uarrl.experiments.results import read_run, run_records, steps_to_target
 from uarrl.experiments.runs import RunSpec, cell_specs, write_run
 from uarrl.io import load_checkpoint
 
@@ -196,35 +196,44 @@ def record_paths(runs_dir: str | Path) -> list[Path]:
     return sorted(p for p in Path(runs_dir).glob("*/*.csv") if not p.name.startswith("critic_"))
 
 
+def study_records(runs_dir: str | Path) -> pd.DataFrame:
+    """Every run record of a study, with a ``cell`` column (its folder), as :func:`~uarrl.experiments.results.
+    load_cells` reads a pipeline's."""
+    paths = record_paths(runs_dir)
+    if not paths:
+        raise FileNotFoundError(f"no study records in {runs_dir}; run studies/run_study.py first")
+    return pd.concat([read_run(p).assign(cell=p.parent.name) for p in paths], ignore_index=True)
+
+
 def summarize_study(runs_dir: str | Path) -> pd.DataFrame:
     """One row per cell (method x setting) of a study's records: seeds, budget, the first step after 0
     each seed reached :data:`TARGET` (``seeds_at_target`` of them; the mean step among those),
     the mean over seeds of each seed's last three evaluations and of its lowest, the lowest
-    single evaluation, the residual's entropy and mean |a_r| at :data:`AT_STEPS`, and the critic
-    against the return on the last window of each run's ``critic_<run_id>.csv`` (means over seeds)."""
+    single evaluation (per run from :func:`~uarrl.experiments.results.steps_to_target`), the residual's
+    entropy and mean |a_r| at :data:`AT_STEPS`, and the critic against the return on the last window of
+    each run's ``critic_<run_id>.csv`` (means over seeds)."""
     runs_dir = Path(runs_dir)
-    paths = record_paths(runs_dir)
-    if not paths:
-        raise FileNotFoundError(f"no study records in {runs_dir}; run studies/run_study.py first")
+    frame = study_records(runs_dir)
     rows = []
-    for cell_dir in sorted({p.parent for p in paths}):
-        runs = [read_run(p).sort_values("step") for p in paths if p.parent == cell_dir]
+    for cell, runs in steps_to_target(frame, TARGET).groupby("cell", sort=True):
+        cell_dir = runs_dir / cell
         spec = json.loads(sorted(cell_dir.glob("*_s*.json"))[0].read_text())
-        reached = [int(hit["step"].iloc[0]) for hit in (at_target(r, TARGET) for r in runs) if len(hit)]
-        row = {"cell": cell_dir.name, "method": spec["method"], "setting": spec["condition"],
+        reached = runs["steps_to_target"].dropna()
+        row = {"cell": cell, "method": spec["method"], "setting": spec["condition"],
                "sac": json.dumps(spec["sac"], sort_keys=True), "seeds": len(runs),
-               "budget_steps": int(min(r["step"].iloc[-1] for r in runs)),
-               "start_success": float(np.mean([r["success_rate"].iloc[0] for r in runs])),
+               "budget_steps": int(runs["budget_steps"].min()),
+               "start_success": float(runs["start_success"].mean()),
                "seeds_at_target": len(reached),
-               "mean_steps_to_target": float(np.mean(reached)) if reached else np.nan,
-               "last3_mean": float(np.mean([r["success_rate"].iloc[-3:].mean() for r in runs])),
-               "last3_min_seed": float(min(r["success_rate"].iloc[-3:].mean() for r in runs)),
-               "lowest_mean": float(np.mean([r["success_rate"].min() for r in runs])),
-               "lowest": float(min(r["success_rate"].min() for r in runs))}
+               "mean_steps_to_target": float(reached.mean()) if len(reached) else np.nan,
+               "last3_mean": float(runs["last3_success"].mean()),
+               "last3_min_seed": float(runs["last3_success"].min()),
+               "lowest_mean": float(runs["lowest_success"].mean()),
+               "lowest": float(runs["lowest_success"].min())}
+        seeds = [run for _, run in frame[frame["cell"] == cell].groupby("run_id")]
         for step in AT_STEPS:
             k = f"{step // 1000}k"
-            row[f"entropy_{k}"] = _mean([_at(r, "entropy", step) for r in runs])
-            row[f"abs_a_r_{k}"] = _mean([_at(r, "abs_a_r", step) for r in runs])
+            row[f"entropy_{k}"] = _mean([_at(r, "entropy", step) for r in seeds])
+            row[f"abs_a_r_{k}"] = _mean([_at(r, "abs_a_r", step) for r in seeds])
         critics = [pd.read_csv(p).iloc[-1] for p in sorted(cell_dir.glob("critic_*.csv"))]
         row["critic_window_to"] = _mean([c["step_to"] for c in critics])  # the last checkpoint's step
         for column in ("Q_success", "G_success", "Q_timeout", "Q_learner", "G_learner", "mean_a_r", "bias_a_r",
