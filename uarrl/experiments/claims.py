@@ -1,8 +1,8 @@
 """The claims table: each of the paper's claims beside what this project's run records show.
 
 A claim is tested by one or more comparisons of two groups of runs (say ours and RPL). Each run gives
-one number, a *measure* of one record column over its evaluations: its ``final`` value, its ``lowest``
-or its ``mean``. A comparison is the difference of the two groups' means with a 95% bootstrap
+one number, a *measure* of one record column over its evaluations: its ``final`` value, the mean of its
+last three (``last3``: one evaluation of 20 episodes is noisy), its ``lowest`` or its ``mean``. A comparison is the difference of the two groups' means with a 95% bootstrap
 interval over runs (``scipy.stats.bootstrap``, seeded); it *holds* when the interval lies on the side
 the paper's claim expects, is *opposite* when it lies on the other side, and is *not shown* when it
 spans 0. A claim is ``reproduced`` when all its comparisons hold, ``partly`` when some do, ``not``
@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-MEASURES = ("final", "lowest", "mean")
+MEASURES = ("final", "last3", "lowest", "mean")
 
 
 @dataclass(frozen=True)
@@ -60,10 +60,13 @@ def select(root: str | Path, selection: dict, profile: str) -> pd.DataFrame:
 
 
 def per_run(frame: pd.DataFrame, measure: str, y: str) -> np.ndarray:
-    """One number per run (``run_id``): ``y`` at its last evaluation, its lowest or its mean over evaluations."""
+    """One number per run (``run_id``): ``y`` at its last evaluation, its mean over the last three, its lowest or
+    its mean over evaluations."""
     if y not in frame:
         raise ValueError(f"the records have no column {y!r}")
     runs = frame.dropna(subset=[y]).sort_values("step").groupby("run_id")[y]
+    if measure == "last3":
+        return runs.apply(lambda run: run.iloc[-3:].mean()).to_numpy(dtype=float)
     return {"final": runs.last, "lowest": runs.min, "mean": runs.mean}[measure]().to_numpy(dtype=float)
 
 
