@@ -213,7 +213,8 @@ stages:
       - results/${profile}/runs/lift-gmm_policy-decorator
       - results/${profile}/runs/lift-gmm_ibrl
       - results/${profile}/point_gap_claims.csv
-      - results/paper/lift_long_bounded
+      - results/paper/studies/h20-bound-confirm/records/lift-gmm_ours-distance_scale0.1
+      - results/paper/studies/h21-rpl-bounded/records/lift-gmm_rpl_scale0.1
       - results/paper/critic_long
       - results/paper/kitchen_partial_short
       - results/paper/kitchen_mixed_short

@@ -34,12 +34,17 @@ claims:
   long-budget:
     claim: "Lift: with a long budget, ours improves on its base and beats RPL"
     paper: "Fig. 3: ours ~1.0 by 2.5e5 steps (from the base's 0.80), residual unbounded"
-    evidence: "paper-profile records in git, residual bounded (a_b + 0.1 a_r): figures/paper/lift_long_bounded.png"
+    evidence: "paper-profile study records in git, 2e5 steps, residual bounded (a_b + 0.1 a_r): figures/paper/lift_bounded_confirm.png"
     comparisons:
-      - {label: ours vs RPL, measure: final, a: {records: "results/paper/lift_long_bounded/lift-gmm_ours-distance_*_s?.csv"},
-         b: {records: "results/paper/lift_long_bounded/lift-gmm_rpl_*_s?.csv"}}
-      - {label: ours vs RPL, measure: mean, a: {records: "results/paper/lift_long_bounded/lift-gmm_ours-distance_*_s?.csv"},
-         b: {records: "results/paper/lift_long_bounded/lift-gmm_rpl_*_s?.csv"}}
+      - {label: ours vs RPL, measure: last3,
+         a: {records: "results/paper/studies/h20-bound-confirm/records/lift-gmm_ours-distance_scale0.1/*_s?.csv"},
+         b: {records: "results/paper/studies/h21-rpl-bounded/records/lift-gmm_rpl_scale0.1/*_s?.csv"}}
+      - {label: ours vs RPL, measure: lowest,
+         a: {records: "results/paper/studies/h20-bound-confirm/records/lift-gmm_ours-distance_scale0.1/*_s?.csv"},
+         b: {records: "results/paper/studies/h21-rpl-bounded/records/lift-gmm_rpl_scale0.1/*_s?.csv"}}
+      - {label: ours vs RPL, measure: mean,
+         a: {records: "results/paper/studies/h20-bound-confirm/records/lift-gmm_ours-distance_scale0.1/*_s?.csv"},
+         b: {records: "results/paper/studies/h21-rpl-bounded/records/lift-gmm_rpl_scale0.1/*_s?.csv"}}
   critic:
     claim: "A stochastic base needs the combined-action critic Q(s, a_b + a_r)"
     paper: "Fig. 5: on Lift's GMM base 0.94 (combined) vs 0.17 (residual) after 5e5 steps; on the MLP base both work"

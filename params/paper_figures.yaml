@@ -19,7 +19,7 @@ lift_long_bounded:
   table: {kind: steps_to_target, target: 0.95, path: results/paper/lift_long_bounded.csv}
 lift_bounded_confirm:
   about: >-
-    Lift, GMM base, the one configuration that has learned here: ours against RPL with the residual bounded (a_b + 0.1 a_r), the paper's learner otherwise, on one base (the learner studies h20, 5 seeds, and h21, 3 of those seeds; docs/studies.md), 2e5 steps; the paper reaches ~1.0 by 2.5e5 with it unbounded. RPL's seed 0 falls to 0.05 where ours' seeds hold 0.20-0.45 at their lowest, and ends as high (0.90 over its last three evaluations, 0.95 first at 1.9e5, as ours' seed 0); its seeds 1 and 2, under way (records to 1e5 so far), fall to 0.10 and 0.15 where ours' same seeds held 0.55 and above to 1e5.
+    Lift, GMM base, the one configuration that has learned here: ours against RPL with the residual bounded (a_b + 0.1 a_r), the paper's learner otherwise, on one base (the learner studies h20, 5 seeds, and h21, 3 of those seeds; docs/studies.md), 2e5 steps; the paper reaches ~1.0 by 2.5e5 with it unbounded. RPL's seeds fall to 0.05-0.15 where ours' hold 0.20-0.45 at their lowest (0.35-0.45 on the same three seeds), and end as high: 0.73-0.90 over their last three evaluations against ours' 0.68-0.90, 0.95 first at 1.9e5 on 2 of 3 seeds against ours' 2 of 5.
   panels:
     "Lift-MH, GMM base, a_c = a_b + 0.1 a_r":
       ours (distance): ["results/paper/studies/h20-bound-confirm/records/*_scale0.1/lift-gmm_*_s?.csv"]
