@@ -251,6 +251,7 @@ stages:
       - results/paper/studies/h19-bound-between/records
       - results/paper/studies/h20-bound-confirm/records
       - results/paper/studies/h21-rpl-bounded/records  # ours against RPL, bounded (lift_bounded_confirm)
+      - results/paper/studies/h22-critic-bounded-gmm/records  # the critic ablation, bounded (critic_ablation_bounded)
       - uarrl/experiments/base_policies.py  # the paper's base levels
       - results/paper/base_policies/lift-gmm.json
       - results/paper/base_policies/kitchen-complete-diffusion.json
@@ -266,6 +267,14 @@ stages:
       - results/paper/lift_long_bounded.csv:
           cache: false
       - docs/results/lift_long_bounded.md:
+          cache: false
+      - figures/paper/critic_ablation_bounded.png:
+          cache: false
+      - figures/paper/critic_ablation_bounded.pdf:
+          cache: false
+      - results/paper/critic_ablation_bounded.csv:
+          cache: false
+      - docs/results/critic_ablation_bounded.md:
           cache: false
       - figures/paper/lift_bounded_confirm.png:
           cache: false
@@ -351,7 +360,7 @@ stages:
             cache: false
 
   study_summaries:  # a learner study's table and figure, redrawn from its records in git (studies/run_study.py)
-    foreach: [h1-noise, h4-recipe, h5-additions, h6-ours, h7-full-recipe, h8-demos, h10-mean-target, h11-mean-explore, h12-bound, h13-normalized, h14-authors-ends, h15-authors-networks, h16-gated, h17-authors-all, h18-bound-learned, h19-bound-between, h20-bound-confirm, h21-rpl-bounded]  # the grids whose records are in git (tests/test_notebooks.py checks)
+    foreach: [h1-noise, h4-recipe, h5-additions, h6-ours, h7-full-recipe, h8-demos, h10-mean-target, h11-mean-explore, h12-bound, h13-normalized, h14-authors-ends, h15-authors-networks, h16-gated, h17-authors-all, h18-bound-learned, h19-bound-between, h20-bound-confirm, h21-rpl-bounded, h22-critic-bounded-gmm]  # the grids whose records are in git (tests/test_notebooks.py checks)
     do:
       cmd: python studies/summarize.py ${item}
       deps:

@@ -28,6 +28,18 @@ lift_bounded_confirm:
   base_policies: {"Lift-MH, GMM base, a_c = a_b + 0.1 a_r": lift-gmm}
   panel_width: 6
   table: {kind: steps_to_target, target: 0.95, path: results/paper/lift_bounded_confirm.csv}
+critic_ablation_bounded:
+  about: >-
+    The critic ablation (the paper's Fig. 5) on the learner that learns here: RPL, the residual acting at every step, under a_b + 0.1 a_r with the std learned, on the stochastic GMM base, 1e5 steps: the combined-action critic Q(s, a_b + a_r) (the learner study h21's first 1e5 steps) against the residual-action critic Q(s, a_r) (h22, seeds 0 and 1 so far of 3). Both dip (each run's lowest 0.00-0.25) and stand at 0.30-0.43 over their last three evaluations to 1e5: no gap between the critics at this budget, where the paper, unbounded, finds 0.94 against 0.17 after 5e5. The MLP base's panel (h23) follows once its records are in.
+  panels:
+    "Lift-MH, GMM base (stochastic), a_c = a_b + 0.1 a_r":
+      combined Q(s, a_b + a_r): ["results/paper/studies/h21-rpl-bounded/records/lift-gmm_rpl_scale0.1/lift-gmm_*_s?.csv"]
+      residual Q(s, a_r): ["results/paper/studies/h22-critic-bounded-gmm/records/lift-gmm_rpl_residual-scale0.1/lift-gmm_*_s?.csv"]
+  max_step: 100000
+  legend_title: critic
+  base_policies: {"Lift-MH, GMM base (stochastic), a_c = a_b + 0.1 a_r": lift-gmm}
+  panel_width: 6
+  table: {kind: steps_to_target, target: 0.95, path: results/paper/critic_ablation_bounded.csv}
 lift_baselines_short:
   about: >-
     Lift, GMM base, every method over its first 3e4 steps (3 seeds): ours and RPL bounded (a_b + 0.1 a_r), RPL unbounded, Policy Decorator under its own switch and with the residual always on, IBRL, IBRL-RPL.
