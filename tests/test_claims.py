@@ -19,10 +19,10 @@ def test_per_run_measures_take_each_run_s_final_last_three_lowest_and_mean_value
     records(tmp_path / "r.csv", "a", {0: [0.8, 0.2, 0.5], 1: [0.6, 0.6, 0.9]})
     frame = pd.read_csv(tmp_path / "r.csv").sample(frac=1, random_state=0)  # order of rows must not matter
     assert per_run(frame, "final", "success_rate").tolist() == [0.5, 0.9]
-    records(tmp_path / "r4.csv", "a", {0: [1.0, 0.2, 0.5, 0.8]})  # the first of four evaluations is left out
-    assert np.allclose(per_run(pd.read_csv(tmp_path / "r4.csv"), "last3", "success_rate"), [0.5])
     assert per_run(frame, "lowest", "success_rate").tolist() == [0.2, 0.6]
     assert np.allclose(per_run(frame, "mean", "success_rate"), [0.5, 0.7])
+    records(tmp_path / "r4.csv", "a", {0: [1.0, 0.2, 0.5, 0.8]})  # the first of four evaluations is left out
+    assert np.allclose(per_run(pd.read_csv(tmp_path / "r4.csv"), "last3", "success_rate"), [0.5])
     with pytest.raises(ValueError, match="no column 'score'"):
         per_run(frame, "final", "score")
 

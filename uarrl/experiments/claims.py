@@ -2,11 +2,12 @@
 
 A claim is tested by one or more comparisons of two groups of runs (say ours and RPL). Each run gives
 one number, a *measure* of one record column over its evaluations: its ``final`` value, the mean of its
-last three (``last3``: one evaluation of 20 episodes is noisy), its ``lowest`` or its ``mean``. A comparison is the difference of the two groups' means with a 95% bootstrap
-interval over runs (``scipy.stats.bootstrap``, seeded); it *holds* when the interval lies on the side
-the paper's claim expects, is *opposite* when it lies on the other side, and is *not shown* when it
-spans 0. A claim is ``reproduced`` when all its comparisons hold, ``partly`` when some do, ``not``
-when none does. Notebook 11 writes the table to ``results/<profile>/claims.md``.
+last three (``last3``: one evaluation of 20 episodes is noisy), its ``lowest`` or its ``mean``. A
+comparison is the difference of the two groups' means with a 95% bootstrap interval over runs
+(``scipy.stats.bootstrap``, seeded); it *holds* when the interval lies on the side the paper's claim
+expects, is *opposite* when it lies on the other side, and is *not shown* when it spans 0. A claim is
+``reproduced`` when all its comparisons hold, ``partly`` when some do, ``not`` when none does. Notebook 11
+writes the table to ``results/<profile>/claims.md``.
 """
 
 from __future__ import annotations
