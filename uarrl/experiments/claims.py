@@ -21,6 +21,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from uarrl.experiments.results import last_three
+
 MEASURES = ("final", "last3", "lowest", "mean")
 
 
@@ -67,7 +69,7 @@ def per_run(frame: pd.DataFrame, measure: str, y: str) -> np.ndarray:
         raise ValueError(f"the records have no column {y!r}")
     runs = frame.dropna(subset=[y]).sort_values("step").groupby("run_id")[y]
     if measure == "last3":
-        return runs.apply(lambda run: run.iloc[-3:].mean()).to_numpy(dtype=float)
+        return runs.apply(last_three).to_numpy(dtype=float)
     return {"final": runs.last, "lowest": runs.min, "mean": runs.mean}[measure]().to_numpy(dtype=float)
 
 

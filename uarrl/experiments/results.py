@@ -107,6 +107,11 @@ def at_target(run: pd.DataFrame, target: float, y: str = "success_rate") -> pd.D
     return run[(run["step"] > 0) & (run[y] >= target)]
 
 
+def last_three(values: pd.Series) -> float:
+    """The mean of a run's last three evaluations (sorted by step): one evaluation of 20 episodes is noisy."""
+    return float(values.iloc[-3:].mean())
+
+
 def steps_to_target(frame: pd.DataFrame, target: float, y: str = "success_rate") -> pd.DataFrame:
     """Per run of ``frame`` (from :func:`load_cells`): the first evaluated step after 0 with ``y`` >= target (NaN if
     never; :func:`at_target`), its wall minutes, ``y`` at step 0, at its lowest (a residual's early dip shows there),
@@ -126,7 +131,7 @@ def steps_to_target(frame: pd.DataFrame, target: float, y: str = "success_rate")
                      f"start_{name}": float(run[y].iloc[0]),
                      f"lowest_{name}": float(run[y].min()),
                      f"final_{name}": float(run[y].iloc[-1]),
-                     f"last3_{name}": float(run[y].iloc[-3:].mean()),
+                     f"last3_{name}": last_three(run[y]),
                      "budget_steps": int(run["step"].iloc[-1]),
                      "minutes": float(run["wall_s"].iloc[-1]) / 60})
     return pd.DataFrame(rows)
